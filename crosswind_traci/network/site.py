@@ -56,6 +56,8 @@ __all__ = [
     "load_site",
     "with_features",
     "read_network_geometry",
+    "scale_shelter",
+    "SHELTER_KINDS",
 ]
 
 
@@ -923,6 +925,31 @@ def with_features(site: Site, tables: list[dict], source: str = "override") -> S
     cws = {cw.name: cw for cw in site.carriageways}
     features = _build_features(tables, source, cws, list(site.features), label="added_feature")
     return dataclasses.replace(site, features=tuple(features))
+
+
+#: feature kinds whose wind is ``shelter_factor`` x the open-road wind (scaled by :func:`scale_shelter`)
+SHELTER_KINDS = ("barrier", "cutting")
+
+
+def scale_shelter(site: Site, factor: float) -> Site:
+    """A copy of ``site`` with every barrier's and cutting's ``shelter_factor`` x ``factor``, capped at 1.
+
+    ``shelter_factor`` is the wind behind the feature over the open-road wind (:class:`Barrier`,
+    :class:`Cutting`), so the local mean wind in a feature's fully sheltered stretch changes by ``factor``
+    (as long as ``factor x shelter_factor <= 1``: a shelter cannot speed the wind up; the cap is where the
+    feature stops sheltering). Recovery lengths, transitions, heights and every other feature are kept.
+    For sensitivity studies (scenario key ``site.shelter_factor_scale``, validated by the scenario loader).
+    Pure: the site is not changed.
+    """
+    if isinstance(factor, bool) or not isinstance(factor, (int, float)) or not math.isfinite(factor) or factor < 0:
+        raise ConfigError("shelter_factor_scale", factor, "a finite number >= 0", site.file)
+    if factor == 1.0:
+        return site
+    features = tuple(
+        dataclasses.replace(f, shelter_factor=float(min(1.0, f.shelter_factor * factor)))
+        if f.kind in SHELTER_KINDS else f
+        for f in site.features)
+    return dataclasses.replace(site, features=features)
 
 
 def barrier_on_candidate(site: Site, candidate: str, name: str | None = None, **params) -> dict:
