@@ -13,8 +13,9 @@ Everything is read from the scenario's ``[policy]`` (see :mod:`~crosswind_traci.
 - **ban / closure at the entry points**: a vehicle of a banned class (every vehicle, for a closure) whose
   remaining route would take it onto a zone edge is *diverted* (a) at insertion (removed before it enters
   the road, as if it took another road) and (b) at the upstream interchange: on the diverge edge before
-  the zones it is sent down the off-ramp (``vehicle.changeTarget``). Each diverted vehicle is recorded
-  with the scenario's detour length and delay (the detour itself is not simulated). Vehicles already past
+  the zones it is sent down the off-ramp to the ramp's nearest network exit (``vehicle.changeTarget``). Each diverted vehicle is recorded
+  with the scenario's detour length and delay (``[policy.closure]``'s, or its defaults when only bans are
+  configured; the detour itself is not simulated). Vehicles already past
   the last entry point drive on and out: nobody is stopped on a closed section (nobody stranded).
 """
 from __future__ import annotations
@@ -22,7 +23,7 @@ from __future__ import annotations
 import math
 
 
-from .scenario import PolicyConfig
+from .scenario import ClosureRule, PolicyConfig
 
 
 class _Rule:
@@ -99,18 +100,24 @@ class PolicyController:
             ea, eb = geo.edges.get(a), geo.edges.get(b)
             return ea is not None and eb is not None and ea.from_node == eb.to_node and ea.to_node == eb.from_node
 
+        def onward(a: str) -> list[str]:  # away from the road: never a U-turn, never onto an on-ramp
+            return sorted(n for n in succ.get(a, set()) - on_any
+                          if not reverse(a, n) and not succ.get(n, set()) & on_any)
+
         for cw in self.site.carriageways:
             for e in cw.edges:
                 for ramp in sorted(succ.get(e, set()) - on_any):
-                    # follow the off-ramp away from the road (never a U-turn, never an on-ramp)
-                    target, seen = ramp, {ramp}
-                    while True:
-                        nxt = sorted(n for n in succ.get(target, set()) - on_any
-                                     if n not in seen and not reverse(target, n) and not succ.get(n, set()) & on_any)
-                        if not nxt:
+                    # the network exit nearest to the off-ramp (fewest edges, then by name): the ramp's own
+                    # continuation, not a road across the interchange (which would add a crossing and a wait
+                    # at its junction to every diverted vehicle)
+                    target, frontier, seen = ramp, [ramp], {ramp}
+                    while frontier:
+                        exits = [a for a in frontier if not onward(a)]
+                        if exits:
+                            target = exits[0]
                             break
-                        target = nxt[0]
-                        seen.add(target)
+                        frontier = sorted({n for a in frontier for n in onward(a)} - seen)
+                        seen.update(frontier)
                     self.diverge[e] = target
 
     # ------------------------------------------------------------------ reading
@@ -173,9 +180,12 @@ class PolicyController:
         return any(e in self.zone_edges for e in route[i:])
 
     def _record(self, vid: str, t_s: float, where: str, cls: str):
+        # the detour is the network's alternative route: the same for a banned class as for a closure. The
+        # scenario configures it under [policy.closure]; a policy with bans and no closure takes that
+        # section's documented defaults (ClosureRule: 10 km, 600 s), never a free detour of 0 km.
         c = self.policy.closure
-        detour_m = c.detour_length_m if c is not None else 0.0
-        delay_s = c.detour_delay_s if c is not None else 0.0
+        detour_m = c.detour_length_m if c is not None else ClosureRule.detour_length_m
+        delay_s = c.detour_delay_s if c is not None else ClosureRule.detour_delay_s
         self.diverted[vid] = {"time_s": t_s, "where": where, "vehicle_class": cls, "detour_length_m": detour_m,
                               "detour_delay_s": delay_s}
 
