@@ -20,7 +20,7 @@ import os
 import platform
 import time
 import uuid
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -153,6 +153,47 @@ def resolve_warm_state(scenario: Scenario, load_state: Path | None, save_state: 
 
 
 # ------------------------------------------------------------------------------------------------
+# the scenario's perturbation keys
+def apply_perturbations(scenario: Scenario, site, fleet=None, wind=None):
+    """Apply the scenario's ``demand.vehicle_mix``, ``site.shelter_factor_scale`` and
+    ``physics.aero_coefficient_scale`` (read and checked by coupling.scenario); returns (scenario, site,
+    fleet).
+
+    - vehicle mix: the route files are rewritten by network.demand.write_mixed_route_file (same flows per
+      route, the mix's split over vTypes) into the cache folder, named by content, so equal mixes share
+      one file and one warm state;
+    - shelter scale: network.site.scale_shelter on the loaded site, in memory (the wind field and the
+      event labels see the scaled shelter factors); a caller's own ``wind`` (built from a site of the
+      caller's) cannot also take a scale;
+    - aero scale: a physics.perturb.perturbed_fleet; a caller's own ``fleet`` cannot also take a scale.
+    """
+    if scenario.vehicle_mix:
+        from ..network.demand import write_mixed_route_file
+
+        folder = warm_state_cache_dir().parent / "route_files"
+        files = tuple(write_mixed_route_file(rf, dict(scenario.vehicle_mix), folder)
+                      for rf in scenario.route_files)
+        scenario = replace(scenario, route_files=files)
+    if scenario.shelter_factor_scale != 1.0:
+        if wind is not None:
+            raise ConfigError("site.shelter_factor_scale", scenario.shelter_factor_scale,
+                              "1 when run_scenario is given its own wind (build that wind from "
+                              "crosswind_traci.network.site.scale_shelter(site, factor) instead)", file=scenario.file)
+        from ..network.site import scale_shelter
+
+        site = scale_shelter(site, scenario.shelter_factor_scale)
+    if scenario.aero_coefficient_scale != 1.0:
+        if fleet is not None:
+            raise ConfigError("physics.aero_coefficient_scale", scenario.aero_coefficient_scale,
+                              "1 when run_scenario is given its own fleet (build that fleet with "
+                              "crosswind_traci.physics.perturb.perturbed_fleet instead)", file=scenario.file)
+        from ..physics.perturb import perturbed_fleet
+
+        fleet = perturbed_fleet(aero_coefficient_scale=scenario.aero_coefficient_scale)
+    return scenario, site, fleet
+
+
+# ------------------------------------------------------------------------------------------------
 # the run
 def run_scenario(path_or_config, out_dir, *, end_s: float | None = None, seed: int | None = None,
                  mode: str | None = None, wind_speed_mps: float | None = None,
@@ -182,6 +223,7 @@ def run_scenario(path_or_config, out_dir, *, end_s: float | None = None, seed: i
     from ..network.site import load_site
 
     site = load_site(scenario.site_file, net_file=scenario.net_file)
+    scenario, site, fleet = apply_perturbations(scenario, site, fleet, wind)
     warm_end = scenario.begin_s + scenario.warmup_s
     if load_state is None and scenario.end_s <= warm_end:
         raise ConfigError("scenario.end_s", scenario.end_s, f"> begin_s + demand.warmup_s = {warm_end} s",

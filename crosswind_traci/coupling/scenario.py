@@ -9,10 +9,15 @@ Layout (see ``sumo_nets/expressway/scenario.toml`` for a complete example)::
 
     [scenario]  name, seed (SUMO's --seed and the base of every derived seed), begin_s, end_s, mode
     [network]   net_file, site_file, additional_files
-    [demand]    route_files, warmup_s
+    [demand]    route_files, warmup_s, scale, vehicle_mix (a table vtype -> share, or a level name of the
+                network's demand file: replaces the level's mix of build-nets' NET.LEVEL.rou.xml)
     [wind]      speed_mps (U10), direction_deg (from, clockwise from north), turbulence_intensity, seed
     [zones]     activation_gust_mps, hysteresis_mps, run_in_m
     [events]    near_miss_gap_m
+    [drivers]   preview_time_s, preview_time_spread_s, sampling_period_spread_s
+    [road]      friction_coefficient
+    [physics]   aero_coefficient_scale (factor on every aerodynamic coefficient; 0-5, default 1)
+    [site]      shelter_factor_scale (factor on every barrier's and cutting's shelter factor; 0-2, default 1)
     [policy]    anemometer, averaging_s, lag_s, [[policy.speed_limit]], [[policy.ban]], [policy.closure]
     [sumo]      SUMO options pinned for every run (step-length, time-to-teleport, collision.action, ...)
     [sumo.interactive]  options added in interactive mode only (lateral-resolution)
@@ -151,6 +156,12 @@ class Scenario:
     demand_scale: float = 1.0  # SUMO's --scale on the demand
     drivers: DriverConfig = DriverConfig()
     friction_scale: float = 1.0  # road friction on the tires' peak friction (1 dry; ~0.7 wet, [E])
+    #: physics.aero_coefficient_scale: factor on all aerodynamic coefficients (physics.perturb)
+    aero_coefficient_scale: float = 1.0
+    #: site.shelter_factor_scale: factor on barrier and cutting shelter factors (network.site.scale_shelter)
+    shelter_factor_scale: float = 1.0
+    #: demand.vehicle_mix resolved to (vtype, share) pairs; () = the route files' own mix
+    vehicle_mix: tuple[tuple[str, float], ...] = ()
     sumo_options: tuple[tuple[str, Any], ...] = tuple(DEFAULT_SUMO_OPTIONS.items())
     interactive_options: tuple[tuple[str, Any], ...] = tuple(DEFAULT_INTERACTIVE_OPTIONS.items())
     vtype_classes: tuple[tuple[str, str], ...] = field(default=(), compare=False)
@@ -207,6 +218,7 @@ class Scenario:
         d["sumo_options"] = self.sumo_option_dict()
         d["interactive_options"] = dict(self.interactive_options)
         d["vtype_classes"] = dict(self.vtype_classes)
+        d["vehicle_mix"] = dict(self.vehicle_mix) or None
         d["wind_seed"] = self.wind_seed
         return d
 
@@ -239,17 +251,25 @@ def load_scenario(path_or_dict, *, base_dir: Path | None = None) -> Scenario:
     return _build(raw, file, base)
 
 
-_SECTIONS = {"scenario", "network", "demand", "wind", "zones", "events", "policy", "sumo", "drivers", "road"}
+_SECTIONS = {"scenario", "network", "demand", "wind", "zones", "events", "policy", "sumo", "drivers", "road",
+             "physics", "site"}
 _KEYS = {
     "scenario": {"name", "seed", "begin_s", "end_s", "mode"},
     "network": {"net_file", "site_file", "additional_files"},
-    "demand": {"route_files", "warmup_s", "scale"},
+    "demand": {"route_files", "warmup_s", "scale", "vehicle_mix"},
     "wind": {"speed_mps", "direction_deg", "turbulence_intensity", "seed"},
     "zones": {"activation_gust_mps", "hysteresis_mps", "run_in_m"},
     "events": {"near_miss_gap_m"},
     "drivers": {"preview_time_s", "preview_time_spread_s", "sampling_period_spread_s"},
     "road": {"friction_coefficient"},
+    "physics": {"aero_coefficient_scale"},
+    "site": {"shelter_factor_scale"},
 }
+#: allowed ranges of the perturbation factors (sensitivity studies): 0 switches the wind's loads (or the
+#: sheltered wind) off, a control; the upper bounds only catch unit mistakes (a percentage for a factor):
+#: the coefficients are uncertain by +-15-20 % and the shelter factors by +-20 % (REFERENCE.md)
+AERO_SCALE_RANGE = (0.0, 5.0)
+SHELTER_SCALE_RANGE = (0.0, 2.0)
 
 
 def _build(raw: dict, file: Path | None, base: Path) -> Scenario:
@@ -289,6 +309,10 @@ def _build(raw: dict, file: Path | None, base: Path) -> Scenario:
     if drivers.preview_time_s is not None and not 0.2 <= drivers.preview_time_s <= 5.0:
         raise ConfigError("drivers.preview_time_s", drivers.preview_time_s, "0.2-5 s", file=file)
     friction = r.number(r.table("road"), "road.friction_coefficient", 1.0, lo=0.05, hi=1.5)
+    aero_scale = r.number(r.table("physics"), "physics.aero_coefficient_scale", 1.0,
+                          lo=AERO_SCALE_RANGE[0], hi=AERO_SCALE_RANGE[1])
+    shelter_scale = r.number(r.table("site"), "site.shelter_factor_scale", 1.0,
+                             lo=SHELTER_SCALE_RANGE[0], hi=SHELTER_SCALE_RANGE[1])
 
     w = r.table("wind")
     wind_seed = r.get(w, "wind.seed", int, None)
@@ -334,12 +358,17 @@ def _build(raw: dict, file: Path | None, base: Path) -> Scenario:
                           "0.1-1.8 m (the offset mechanism is measured for 0.8-1.8 m)", file=file)
 
     vtype_classes = check_vtype_classes(route_files, file)
+    vehicle_mix = ()
+    if "vehicle_mix" in dem:
+        vehicle_mix = check_vehicle_mix(dem["vehicle_mix"], route_files, dict(vtype_classes), file)
     scenario = Scenario(file=file, name=r.get(sc, "scenario.name", str, file.stem if file else "scenario"),
                         net_file=net_file, route_files=route_files, site_file=site_file,
                         additional_files=additional, seed=seed, begin_s=begin_s, end_s=end_s,
                         warmup_s=warmup_s, mode=mode, wind=wind, zones=zones, policy=policy,
                         near_miss_gap_m=near_miss, demand_scale=demand_scale, drivers=drivers,
-                        friction_scale=friction, sumo_options=tuple(sumo_opts.items()),
+                        friction_scale=friction, aero_coefficient_scale=aero_scale,
+                        shelter_factor_scale=shelter_scale, vehicle_mix=vehicle_mix,
+                        sumo_options=tuple(sumo_opts.items()),
                         interactive_options=tuple(inter_opts.items()), vtype_classes=vtype_classes)
     return scenario
 
@@ -517,6 +546,45 @@ def check_vtype_classes(route_files, file: Path | None) -> tuple[tuple[str, str]
             raise ConfigError(f"{who}.type", vt, "a vType of the demand files that names a crosswind class",
                               file=rf)
     return tuple(sorted((k, v) for k, v in classes.items() if v != "distribution"))
+
+
+def check_vehicle_mix(value, route_files, vtype_classes: dict, file: Path | None) -> tuple[tuple[str, float], ...]:
+    """Resolve and check ``demand.vehicle_mix``: a table vtype -> share (shares in [0, 1] summing to 1) or
+    the name of a level of the network's demand file (its mix). The route files must be build-nets level
+    files (``NET.LEVEL.rou.xml`` next to ``NET.demand.toml``, network.demand.route_file_source): the mix
+    replaces their level's, on the same flows per route. Every vtype with a share must be a vType of the
+    route files (its vehicle class file exists). Returns sorted (vtype, share) pairs."""
+    from ..network.demand import route_file_source
+
+    where = "demand.vehicle_mix"
+    specs = [route_file_source(rf, field=where, file=file)[0] for rf in route_files]
+    if isinstance(value, str):
+        levels = specs[0].levels
+        if value not in levels:
+            raise ConfigError(where, value, f"a table vtype -> share, or a level of {specs[0].file}: "
+                              + ", ".join(levels), file=file)
+        mix = {k: float(v) for k, v in levels[value].mix.items()}
+    elif isinstance(value, dict) and value:
+        mix = {}
+        for vid, share in value.items():
+            if isinstance(share, bool) or not isinstance(share, (int, float)) or not 0.0 <= share <= 1.0:
+                raise ConfigError(f"{where}.{vid}", share, "a share in [0, 1]", file=file)
+            mix[str(vid)] = float(share)
+        total = sum(mix.values())
+        if abs(total - 1.0) > 1e-6:
+            raise ConfigError(where, value, f"shares that sum to 1 (they sum to {total:g})", file=file)
+    else:
+        raise ConfigError(where, value, "a non-empty table vtype -> share, or a level name of the demand file",
+                          file=file)
+    for spec in specs:
+        for vid, share in mix.items():
+            if vid not in spec.vtypes:
+                raise ConfigError(f"{where}.{vid}", share, f"a vtype of {spec.file}: " + ", ".join(spec.vtypes),
+                                  file=file)
+            if share > 0 and vid not in vtype_classes:
+                raise ConfigError(f"{where}.{vid}", share, "a vtype present in the route files (its vehicle "
+                                  "class file exists): " + ", ".join(sorted(vtype_classes)), file=file)
+    return tuple(sorted(mix.items()))
 
 
 @functools.lru_cache(maxsize=1)

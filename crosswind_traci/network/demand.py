@@ -13,7 +13,9 @@ it loads a route file).
 """
 from __future__ import annotations
 
+import hashlib
 import math
+import os
 import tomllib
 import warnings
 import xml.etree.ElementTree as ET
@@ -28,8 +30,10 @@ __all__ = [
     "check_vtype_dimensions",
     "class_dimensions",
     "load_demand",
+    "route_file_source",
     "route_file_text",
     "vtypes_file_text",
+    "write_mixed_route_file",
     "write_route_file",
     "write_route_files",
 ]
@@ -228,6 +232,7 @@ def route_file_text(spec: DemandSpec, level: str, scale: float = 1.0, mix: dict 
     lvl = spec.level(level)
     if not (scale >= 0 and math.isfinite(scale)):
         raise ConfigError("demand.scale", scale, ">= 0", spec.file)
+    mix_note = "" if mix is None else f"; vehicle mix {dict(mix)} instead of the level's"
     mix = dict(lvl.mix if mix is None else mix)
     for vid, share in mix.items():
         if vid not in spec.vtypes:
@@ -237,7 +242,7 @@ def route_file_text(spec: DemandSpec, level: str, scale: float = 1.0, mix: dict 
     end_s = spec.duration_s if end_s is None else end_s
     lines = [
         '<?xml version="1.0" encoding="UTF-8"?>',
-        f"<!-- Demand level {level!r} of {spec.network} ({lvl.description}); scale {scale:g}. Written by "
+        f"<!-- Demand level {level!r} of {spec.network} ({lvl.description}); scale {scale:g}{mix_note}. Written by "
         f"crosswind build-nets from {Path(spec.file).name}; vType dimensions from the vehicle class files. -->",
         "<routes>",
     ]
@@ -265,6 +270,63 @@ def route_file_text(spec: DemandSpec, level: str, scale: float = 1.0, mix: dict 
     lines += flows
     lines.append("</routes>")
     return "\n".join(lines) + "\n"
+
+
+def route_file_source(route_file: str | Path, field: str = "demand.route_files",
+                      file: str | Path | None = None) -> tuple[DemandSpec, str]:
+    """The demand file and level a route file was written from by ``crosswind build-nets``.
+
+    The networks' naming: ``NET.LEVEL.rou.xml`` next to ``NET.demand.toml`` (:func:`write_route_files`).
+    The route file must be exactly what :func:`route_file_text` writes for that level, so that a vehicle mix
+    applied to the level (:func:`write_mixed_route_file`) changes nothing but the mix. Otherwise a
+    ConfigError naming ``field`` (of ``file``) says why.
+    """
+    route_file = Path(route_file)
+    parts = route_file.name.split(".")
+    why = None
+    if len(parts) != 4 or parts[-2:] != ["rou", "xml"]:
+        why = f"{route_file.name} is not named NET.LEVEL.rou.xml"
+    else:
+        net, level = parts[0], parts[1]
+        demand_file = route_file.parent / f"{net}.demand.toml"
+        if not demand_file.is_file():
+            why = f"no demand file {demand_file.name} next to {route_file.name}"
+        else:
+            spec = load_demand(demand_file)
+            if level not in spec.levels:
+                why = f"{demand_file.name} has no level {level!r} (levels: {', '.join(spec.levels)})"
+            else:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", MissingClassFile)
+                    same = route_file_text(spec, level) == route_file.read_text(encoding="utf-8")
+                if same:
+                    return spec, level
+                why = (f"{route_file.name} differs from what crosswind build-nets writes from {demand_file.name} "
+                       "(rebuild it)")
+    raise ConfigError(field, str(route_file), f"a route file written by crosswind build-nets ({why})", file)
+
+
+def write_mixed_route_file(route_file: str | Path, mix: dict, folder: str | Path) -> Path:
+    """Write the route file ``route_file`` (a build-nets level file, :func:`route_file_source`) with the
+    vehicle mix ``mix`` (vtype -> share, summing to 1) instead of the level's, into ``folder``.
+
+    The flows per route stay the level's; only their split over the vehicle types changes. The file is
+    named after its content (``NET.LEVEL.mix-HASH.rou.xml``), so equal mixes share one file (and one cached
+    warm state of the coupling) and concurrent runs can write it safely (write to a temporary name, rename).
+    """
+    spec, level = route_file_source(route_file)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MissingClassFile)
+        text = route_file_text(spec, level, mix=dict(mix))
+    digest = hashlib.blake2b(text.encode("utf-8"), digest_size=8).hexdigest()
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{spec.network}.{level}.mix-{digest}.rou.xml"
+    if not path.is_file():
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, path)
+    return path
 
 
 def vtypes_file_text(spec: DemandSpec, class_dir: Path | None = None, log=None) -> str:

@@ -26,21 +26,7 @@ from . import kernel as K
 from .driver import default_driver
 from .fleet import Fleet
 
-__all__ = ["AERO_SCALE_RANGE", "check_aero_coefficient_scale", "perturbed_fleet"]
-
-#: allowed aerodynamic scale: 0 (no aerodynamic loads, a control) to 5 (far beyond any coefficient
-#: uncertainty, REFERENCE.md: +-15-20 %); an upper bound only to catch unit mistakes (e.g. a percentage)
-AERO_SCALE_RANGE = (0.0, 5.0)
-
-
-def check_aero_coefficient_scale(value, field: str = "aero_coefficient_scale", file=None) -> float:
-    """``value`` as a float if it is a finite number in :data:`AERO_SCALE_RANGE`, else ConfigError."""
-    lo, hi = AERO_SCALE_RANGE
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
-            or not lo <= value <= hi:
-        raise ConfigError(field, value, f"a number in [{lo}, {hi}] (factor on all aerodynamic coefficients)",
-                          file=file)
-    return float(value)
+__all__ = ["perturbed_fleet"]
 
 
 def perturbed_fleet(aero_coefficient_scale: float = 1.0, friction: float = 1.0, preview_time_factor: float = 1.0,
@@ -52,7 +38,11 @@ def perturbed_fleet(aero_coefficient_scale: float = 1.0, friction: float = 1.0, 
     With every factor 1 it behaves exactly as ``Fleet(**fleet_kw)``. ``fleet_kw`` go to ``Fleet``
     (capacity, substep_s, integrator, kappa).
     """
-    scale = check_aero_coefficient_scale(aero_coefficient_scale)
+    scale = aero_coefficient_scale
+    if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not math.isfinite(scale) or scale < 0:
+        raise ConfigError("aero_coefficient_scale", scale, "a finite number >= 0 (factor on all aerodynamic "
+                          "coefficients; a scenario allows 0-5, crosswind_traci.coupling.scenario)")
+    scale = float(scale)
     if isinstance(friction, bool) or not isinstance(friction, (int, float)) or not 0.0 < friction <= 1.5:
         raise ConfigError("friction", friction, "a number in (0, 1.5] (factor on the road friction)")
     for name, value in (("preview_time_factor", preview_time_factor), ("gain_factor", gain_factor)):

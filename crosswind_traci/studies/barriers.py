@@ -42,7 +42,6 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
-import math
 import tomllib
 from pathlib import Path
 
@@ -50,6 +49,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import ConfigError
+from ..sweep.study_file import check_keys, check_tables, load_study_file, number, study_scenario
 
 #: barrier cost per metre of barrier (one carriageway side) [currency units]: assumption, the order of
 #: magnitude of bridge wind screens; configurable in barriers.toml (study.cost_per_m) and on the CLI
@@ -103,16 +103,6 @@ class BarrierStudy:
 
 # ------------------------------------------------------------------------------------------------
 # layouts: reading and validation
-def _number(value, field: str, file, lo=-math.inf, hi=math.inf, *, lo_open=False) -> float:
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-    if ok:
-        ok = (value > lo if lo_open else value >= lo) and value <= hi
-    if not ok:
-        left = "(" if lo_open else "["
-        raise ConfigError(field, value, f"a number in {left}{lo}, {hi}]", file=file)
-    return float(value)
-
-
 def parse_layout(table: dict, index: int, file=None) -> Layout:
     """One ``[[layout]]`` table -> :class:`Layout` (fields checked; positions are checked by the site API)."""
     if not isinstance(table, dict) or not isinstance(table.get("name"), str) or not table.get("name"):
@@ -139,14 +129,14 @@ def parse_layout(table: dict, index: int, file=None) -> Layout:
             raise ConfigError(w, given, "exactly one of " + ", ".join(_LOCATORS), file=file)
         for key in ("porosity", "taper_porosity"):
             if key in seg:
-                _number(seg[key], f"{w}.{key}", file, 0.0, 1.0)
+                number(seg[key], f"{w}.{key}", file, 0.0, 1.0)
         if "shelter_factor" in seg:
-            _number(seg["shelter_factor"], f"{w}.shelter_factor", file, 0.0, 1.0)
+            number(seg["shelter_factor"], f"{w}.shelter_factor", file, 0.0, 1.0)
         for key in ("height_m", "recovery_length_m"):
             if key in seg:
-                _number(seg[key], f"{w}.{key}", file, 0.0, 50.0, lo_open=True)
+                number(seg[key], f"{w}.{key}", file, 0.0, 50.0, lo_open=True)
         if "taper_m" in seg:
-            _number(seg["taper_m"], f"{w}.taper_m", file, 0.0, 5000.0, lo_open=True)
+            number(seg["taper_m"], f"{w}.taper_m", file, 0.0, 5000.0, lo_open=True)
         for key in ("station_m", "chainage_m"):
             if key in seg:
                 v = seg[key]
@@ -167,30 +157,15 @@ def parse_layout(table: dict, index: int, file=None) -> Layout:
 
 def load_study(path) -> BarrierStudy:
     """Read a barrier study file (``[study]`` and ``[[layout]]``, module docstring); errors name file and field."""
-    path = Path(path)
-    if not path.is_file():
-        raise ConfigError("barrier study", str(path), "an existing TOML file")
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError("(TOML syntax)", str(exc), "valid TOML", file=path) from None
-    return parse_study(data, file=str(path), base_dir=path.parent)
+    return load_study_file(path, "barrier study", parse_study)
 
 
 def parse_study(data: dict, file: str = "<barrier study>", base_dir=None) -> BarrierStudy:
     base_dir = Path(base_dir) if base_dir is not None else Path(".")
-    for key in data:
-        if key not in ("study", "layout"):
-            raise ConfigError(key, key, "tables [study] and [[layout]]", file=file)
+    check_tables(data, ("study", "layout"), file, describe="tables [study] and [[layout]]")
     study = data.get("study", {})
-    for key in study:
-        if key not in _STUDY_KEYS:
-            raise ConfigError(f"study.{key}", key, "one of " + ", ".join(sorted(_STUDY_KEYS)), file=file)
-    from .risk_study import DEFAULT_SCENARIO
-
-    scenario = (base_dir / study["scenario"]).resolve() if "scenario" in study else Path(DEFAULT_SCENARIO)
-    if not scenario.is_file():
-        raise ConfigError("study.scenario", study.get("scenario"), "an existing scenario file", file=file)
+    check_keys(study, _STUDY_KEYS, "study", file)
+    scenario = study_scenario(study, "study", base_dir, file)
     layouts = [parse_layout(t, i, file) for i, t in enumerate(data.get("layout", []))]
     names = [lay.name for lay in layouts]
     if len(set(names)) != len(names):
@@ -201,15 +176,15 @@ def parse_study(data: dict, file: str = "<barrier study>", base_dir=None) -> Bar
     for key in ("wind_speed_mps", "wind_direction_deg"):
         if key in study:
             v = study[key] if isinstance(study[key], list) else [study[key]]
-            kw[key] = tuple(_number(x, f"study.{key}", file, 0.0, 360.0) for x in v)
+            kw[key] = tuple(number(x, f"study.{key}", file, 0.0, 360.0) for x in v)
     if "replicates" in study:
-        kw["replicates"] = int(_number(study["replicates"], "study.replicates", file, 1, 1000))
+        kw["replicates"] = int(number(study["replicates"], "study.replicates", file, 1, 1000))
     for key, lo, hi in (("end_s", 0.0, 1e6), ("cost_per_m", 0.0, 1e9), ("search_length_m", 0.0, 1e6),
                         ("discount_rate", 0.0, 1.0), ("timeout_s", 1.0, 1e6)):
         if key in study:
-            kw[key] = _number(study[key], f"study.{key}", file, lo, hi)
+            kw[key] = number(study[key], f"study.{key}", file, lo, hi)
     if "life_years" in study:
-        kw["life_years"] = int(_number(study["life_years"], "study.life_years", file, 1, 200))
+        kw["life_years"] = int(number(study["life_years"], "study.life_years", file, 1, 200))
     if "mode" in study:
         if study["mode"] not in ("fast", "interactive"):
             raise ConfigError("study.mode", study["mode"], "'fast' or 'interactive'", file=file)

@@ -12,11 +12,12 @@ import numpy as np
 import pandas as pd
 
 from ..sweep.dataset import read_table
+from ..sweep.study_file import DEFAULT_SCENARIO  # the studies' default scenario (re-exported)
 from .rates import PER_MILLION
 from .report import Report
 from .risk import risk_curves, tolerable_readings
 
-DEFAULT_SCENARIO = Path(__file__).resolve().parents[2] / "sumo_nets" / "expressway" / "scenario.toml"
+
 #: speed-limit policies whose runs give the rates under a limit (policies.POLICIES)
 LIMIT_POLICIES = {"always_80kmh": 80.0, "always_50kmh": 50.0}
 

@@ -15,51 +15,38 @@ Inputs (``analysis/sweeps/sensitivity.toml`` states the ranges and their sources
 
 | input | standalone | coupled |
 |---|---|---|
-| ``aero_coefficient_scale`` (all aerodynamic coefficients x s) | yes | yes (run wrapper) |
+| ``aero_coefficient_scale`` (all aerodynamic coefficients x s) | yes | yes (scenario key ``physics.aero_coefficient_scale``) |
 | ``preview_time_s`` (driver tau) | yes | yes (scenario key ``drivers.preview_time_s``) |
 | ``gain_scale`` (driver gain H x s) | yes | no (no scenario key) |
 | ``friction`` (tyre-road peak friction scale) | yes | yes (scenario key ``road.friction_coefficient``) |
-| ``turbulence_intensity`` (Iu at 10 m) | no (idealised gust) | yes (scenario key) |
-| ``shelter_factor_scale`` (barrier and cutting shelter factors x s, <= 1) | no | yes (run wrapper: site file) |
+| ``turbulence_intensity`` (Iu at 10 m) | no (idealised gust) | yes (scenario key ``wind.turbulence_intensity``) |
+| ``shelter_factor_scale`` (barrier and cutting shelter factors x s, <= 1) | no | yes (scenario key ``site.shelter_factor_scale``) |
 
-What exists and what is missing: the coupling's scenario reads ``wind.turbulence_intensity``,
-``drivers.preview_time_s`` and ``road.friction_coefficient`` (D, 06:15). The two others are applied by this
-module's run wrapper (``python -m crosswind_traci.studies.sensitivity``, given to E's sweep as its
-``command``), which takes the sweep's keys ``physics.aero_coefficient_scale`` and ``site.shelter_factor_scale``
-out of the run's scenario and applies them through ``run_scenario(fleet=...)`` (a ``Fleet`` with the air
-density scaled, which scales every aerodynamic force and moment exactly as a common factor on the
-coefficients does: F = C q A, q = rho V^2 / 2) and a site file with scaled shelter factors; everything else
-goes to D's ``run_scenario`` unchanged. Neither ``simulate_vehicle`` nor ``Fleet`` has a public aerodynamic
-scale, so the scale is applied to the class row of the Fleet's parameter table (``CP_RHO``): a test checks
-that it moves the threshold the right way (notes/requests_for_A1.md asks for a public argument,
-notes/requests_for_D.md for the scenario keys).
+The standalone part perturbs a physics ``Fleet`` through :func:`crosswind_traci.physics.perturb.perturbed_fleet`,
+the same function ``run_scenario`` uses for ``physics.aero_coefficient_scale`` (F = s C q A, through the air
+density of each class's parameter row); the coupled runs are plain ``crosswind run`` runs of E's sweep, every
+input a scenario key read and checked by the coupling's scenario loader.
 
 Common random numbers: all runs of the coupled part share one seed (the inputs are listed in the sweep's
 ``common_random_numbers``): the same traffic, drivers and normalised turbulence, so a change is the input's.
 """
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import math
-import sys
-import tomllib
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from ..errors import ConfigError, SimulationError
+from ..errors import ConfigError
+from ..sweep.study_file import check_keys, check_tables, load_study_file, number, study_scenario
+from ..physics.perturb import perturbed_fleet
 
 #: inputs, where each can be varied
 STANDALONE_INPUTS = ("aero_coefficient_scale", "preview_time_s", "gain_scale", "friction")
 COUPLED_INPUTS = ("aero_coefficient_scale", "preview_time_s", "friction", "turbulence_intensity",
                   "shelter_factor_scale")
-#: sweep parameter -> the scenario path E's sweep writes it to (crosswind_traci/sweep/parameters.py)
-#: only the two the coupling's scenario does not read (drivers.preview_time_s, road.friction_coefficient and
-#: wind.turbulence_intensity go to D's run_scenario as they are)
-WRAPPED_PATHS = {"aero_coefficient_scale": ("physics", "aero_coefficient_scale"),
-                 "shelter_factor_scale": ("site", "shelter_factor_scale")}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -102,13 +89,6 @@ _STUDY_KEYS = {"scenario", "classes", "speed_kmh", "wind_angle_deg", "gust_durat
 _INPUT_KEYS = {"name", "low", "base", "high", "source", "standalone", "coupled"}
 
 
-def _num(value, field, file, lo=-math.inf, hi=math.inf):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
-            or not lo <= value <= hi:
-        raise ConfigError(field, value, f"a number in [{lo}, {hi}]", file=file)
-    return float(value)
-
-
 #: allowed ranges of each input (physical / model limits)
 LIMITS = {"aero_coefficient_scale": (0.1, 3.0), "preview_time_s": (0.2, 5.0), "gain_scale": (0.05, 5.0),
           "friction": (0.05, 1.5), "turbulence_intensity": (0.0, 0.6), "shelter_factor_scale": (0.0, 2.0)}
@@ -116,18 +96,10 @@ LIMITS = {"aero_coefficient_scale": (0.1, 3.0), "preview_time_s": (0.2, 5.0), "g
 
 def parse_study(data: dict, file: str = "<sensitivity study>", base_dir=None) -> SensitivityStudy:
     base_dir = Path(base_dir) if base_dir is not None else Path(".")
-    for key in data:
-        if key not in ("study", "input"):
-            raise ConfigError(key, key, "tables [study] and [[input]]", file=file)
+    check_tables(data, ("study", "input"), file, describe="tables [study] and [[input]]")
     st = data.get("study", {})
-    for key in st:
-        if key not in _STUDY_KEYS:
-            raise ConfigError(f"study.{key}", key, "one of " + ", ".join(sorted(_STUDY_KEYS)), file=file)
-    from .risk_study import DEFAULT_SCENARIO
-
-    scenario = (base_dir / st["scenario"]).resolve() if "scenario" in st else Path(DEFAULT_SCENARIO)
-    if not scenario.is_file():
-        raise ConfigError("study.scenario", st.get("scenario"), "an existing scenario file", file=file)
+    check_keys(st, _STUDY_KEYS, "study", file)
+    scenario = study_scenario(st, "study", base_dir, file)
     inputs = []
     for i, t in enumerate(data.get("input", [])):
         name = t.get("name")
@@ -138,7 +110,7 @@ def parse_study(data: dict, file: str = "<sensitivity study>", base_dir=None) ->
             if key not in _INPUT_KEYS:
                 raise ConfigError(f"{where}.{key}", key, "one of " + ", ".join(sorted(_INPUT_KEYS)), file=file)
         lo, hi = LIMITS[name]
-        vals = [_num(t.get(k), f"{where}.{k}", file, lo, hi) for k in ("low", "base", "high")]
+        vals = [number(t.get(k), f"{where}.{k}", file, lo, hi) for k in ("low", "base", "high")]
         if not vals[0] <= vals[1] <= vals[2] or vals[0] == vals[2]:
             raise ConfigError(f"{where}.low", vals, "low <= base <= high, low < high", file=file)
         if not isinstance(t.get("source"), str) or not t["source"]:
@@ -155,10 +127,10 @@ def parse_study(data: dict, file: str = "<sensitivity study>", base_dir=None) ->
                         ("grid_step_mps", 0.05, 5.0), ("grid_max_mps", 5.0, 80.0), ("wind_speed_mps", 0.0, 80.0),
                         ("wind_direction_deg", 0.0, 360.0), ("end_s", 1.0, 1e6), ("timeout_s", 1.0, 1e6)):
         if key in st:
-            kw[key] = _num(st[key], f"study.{key}", file, lo, hi)
+            kw[key] = number(st[key], f"study.{key}", file, lo, hi)
     for key, lo, hi in (("phases", 1, 64), ("replicates", 1, 100)):
         if key in st:
-            kw[key] = int(_num(st[key], f"study.{key}", file, lo, hi))
+            kw[key] = int(number(st[key], f"study.{key}", file, lo, hi))
     if "mode" in st:
         kw["mode"] = str(st["mode"])
     if "coupled" in st:
@@ -167,53 +139,8 @@ def parse_study(data: dict, file: str = "<sensitivity study>", base_dir=None) ->
 
 
 def load_study(path) -> SensitivityStudy:
-    path = Path(path)
-    if not path.is_file():
-        raise ConfigError("sensitivity study", str(path), "an existing TOML file")
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError("(TOML syntax)", str(exc), "valid TOML", file=path) from None
-    return parse_study(data, file=str(path), base_dir=path.parent)
-
-
-# ------------------------------------------------------------------------------------------------
-# a Fleet with perturbed inputs (used by the standalone part and by the coupled run wrapper)
-def perturbed_fleet(aero_coefficient_scale: float = 1.0, friction: float = 1.0, preview_time_factor: float = 1.0,
-                    gain_factor: float = 1.0, **fleet_kw):
-    """A physics ``Fleet`` whose vehicles get every aerodynamic coefficient x ``aero_coefficient_scale``
-    (through the air density of each class's parameter row: F = C rho V^2 A / 2, so the same factor), the
-    tyre friction scale ``friction`` and drivers with tau x ``preview_time_factor`` and gain x ``gain_factor``
-    (each vehicle's own driver otherwise, e.g. its drawn sampling phase)."""
-    from ..physics import Fleet, default_driver
-    from ..physics import kernel as K
-
-    class PerturbedFleet(Fleet):
-        def _class_id(self, name):
-            new = name not in self._class_index
-            cid = super()._class_id(name)
-            if new:
-                self._cp[cid, K.CP_RHO] *= float(aero_coefficient_scale)
-            return cid
-
-        def add(self, class_names, speed_mps, x_m=0.0, driver=True, trim_wind_speed_mps=0.0,
-                trim_wind_angle_rad=math.pi / 2, friction_scale=1.0, check_stability=True):
-            n = 1 if isinstance(class_names, str) else len(class_names)
-
-            def change(d):
-                if d is False or d is None:
-                    return d
-                d = default_driver() if d is True else d
-                return dataclasses.replace(d, preview_time_s=d.preview_time_s * preview_time_factor,
-                                           gain_scale=d.gain_scale * gain_factor)
-
-            if preview_time_factor != 1.0 or gain_factor != 1.0:
-                driver = [change(d) for d in driver] if isinstance(driver, (list, tuple)) else change(driver)
-            mu = np.broadcast_to(np.asarray(friction_scale, dtype=float), (n,)) * float(friction)
-            return super().add(class_names, speed_mps, x_m, driver, trim_wind_speed_mps, trim_wind_angle_rad,
-                               mu, check_stability)
-
-    return PerturbedFleet(**fleet_kw)
+    """Read a sensitivity study file (``[study]`` and ``[[input]]``); errors name file and field."""
+    return load_study_file(path, "sensitivity study", parse_study)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -311,17 +238,16 @@ def standalone_table(study: SensitivityStudy) -> pd.DataFrame:
 
 
 # ------------------------------------------------------------------------------------------------
-# coupled: the sweep and the run wrapper
+# coupled: the sweep
 def sweep_table(study: SensitivityStudy) -> dict:
     """E's sweep of the coupled part: the base point and each input at its low and high value (one at a
-    time), every run on the same seed (the inputs are common random numbers), through the run wrapper."""
+    time), every run on the same seed (the inputs are common random numbers), each a ``crosswind run``."""
     from ..sweep.parameters import PARAMETERS
 
     coupled = [i for i in study.inputs if i.coupled]
     crn = sorted({n for n, p in PARAMETERS.items() if p.treatment} | {i.name for i in coupled})
     return {"sweep": {"name": "sensitivity", "scenario": str(study.scenario), "replicates": study.replicates,
-                      "max_retries": 1, "timeout_s": float(study.timeout_s), "common_random_numbers": crn,
-                      "command": ["python", "-m", "crosswind_traci.studies.sensitivity"]},
+                      "max_retries": 1, "timeout_s": float(study.timeout_s), "common_random_numbers": crn},
             "fixed": {"end_s": float(study.end_s), "mode": study.mode, "wind_speed_mps": float(study.wind_speed_mps),
                       "wind_direction_deg": float(study.wind_direction_deg)},
             "random": {}, "grid": {}, "_points": _points(coupled)}
@@ -355,84 +281,6 @@ def sweep_spec(study: SensitivityStudy):
                 runs.append(r)
             labels.setdefault(r.run_id, (p["input"], p["level"]))
     return dataclasses.replace(spec, runs=tuple(runs)), labels
-
-
-def _pop_wrapped(data: dict) -> dict:
-    """Remove the wrapper's keys from a run's scenario dict; returns {input name: value}."""
-    values = {}
-    for name, (section, key) in WRAPPED_PATHS.items():
-        table = data.get(section)
-        if isinstance(table, dict) and key in table:
-            values[name] = float(table.pop(key))
-            if not table:
-                data.pop(section)
-    return values
-
-
-def scaled_shelter_site(site_file, scale: float, out_path) -> Path:
-    """A copy of a site file with every barrier's and cutting's shelter factor x ``scale`` (at most 1), written
-    explicitly (the defaults resolved by the site loader), checked with the loader."""
-    from ..network.site import load_site
-    from ..sweep.scenario import dumps_toml
-
-    site_file = Path(site_file)
-    site = load_site(site_file)
-    factors = {f.name: float(f.shelter_factor) for f in site.features if f.kind in ("barrier", "cutting")}
-    data = tomllib.loads(site_file.read_text(encoding="utf-8"))
-    data["site"]["network"] = str((site_file.parent / data["site"]["network"]).resolve())
-    for f in data.get("feature", []):
-        if f.get("name") in factors:
-            f["shelter_factor"] = float(min(1.0, max(0.0, factors[f["name"]] * scale)))
-    out_path = Path(out_path)
-    out_path.write_text(f"# shelter factors x {scale:g} (crosswind_traci.studies.sensitivity) of {site_file}\n"
-                        + dumps_toml(data), encoding="utf-8")
-    load_site(out_path)
-    return out_path
-
-
-def run_wrapped(scenario_file, out_dir, *, seed=None, end_s=None, wind_speed_mps=None, mode=None):
-    """One coupled run with the wrapper's inputs applied (module docstring); returns D's RunResult."""
-    from ..coupling.run import run_scenario
-
-    scenario_file = Path(scenario_file)
-    data = tomllib.loads(scenario_file.read_text(encoding="utf-8"))
-    values = _pop_wrapped(data)
-    out_dir = Path(out_dir).resolve()
-    out_dir.mkdir(parents=True, exist_ok=True)
-    base = scenario_file.parent
-    if values.get("shelter_factor_scale", 1.0) != 1.0:
-        site_file = Path(data["network"]["site_file"])
-        site_file = site_file if site_file.is_absolute() else base / site_file
-        data["network"]["site_file"] = str(scaled_shelter_site(site_file, values["shelter_factor_scale"],
-                                                               out_dir / "shelter_scaled.site.toml"))
-    fleet = perturbed_fleet(aero_coefficient_scale=values.get("aero_coefficient_scale", 1.0))
-    from ..coupling.scenario import load_scenario
-
-    scenario = load_scenario(data, base_dir=base)
-    result = run_scenario(scenario, out_dir, seed=seed, end_s=end_s, wind_speed_mps=wind_speed_mps, mode=mode,
-                          fleet=fleet)
-    result.info.setdefault("sensitivity_inputs", values)
-    return result
-
-
-def main(argv=None) -> int:
-    """``python -m crosswind_traci.studies.sensitivity SCENARIO --out DIR [--seed N] [--end S]
-    [--wind-speed U] [--mode M] [--no-progress]``: ``crosswind run`` with the wrapper's inputs."""
-    p = argparse.ArgumentParser(prog="crosswind_traci.studies.sensitivity")
-    p.add_argument("scenario")
-    p.add_argument("--out", required=True)
-    p.add_argument("--seed", type=int)
-    p.add_argument("--end", type=float)
-    p.add_argument("--wind-speed", type=float)
-    p.add_argument("--mode")
-    p.add_argument("--no-progress", action="store_true")
-    a = p.parse_args(argv)
-    try:
-        result = run_wrapped(a.scenario, a.out, seed=a.seed, end_s=a.end, wind_speed_mps=a.wind_speed, mode=a.mode)
-    except (ConfigError, SimulationError) as exc:
-        print(f"crosswind_traci.studies.sensitivity: {exc}", file=sys.stderr)
-        return 1
-    return 0 if result.complete else 1
 
 
 def coupled_table(sweep_dir, labels: dict, study: SensitivityStudy) -> pd.DataFrame:
@@ -610,9 +458,8 @@ def run_study(study: SensitivityStudy, out_dir, *, workers=None, progress: bool 
         "Lower friction lowers the coupled protrusion rate mostly because more vehicles slide (sideslip events): the "
         "physics core freezes a sliding vehicle, which then produces no further protrusions. Read the sideslip "
         "column with it.",
-        "Inputs not varied in the coupled runs: the driver gain (no scenario key). The coupled aerodynamic scale "
-        "and shelter-factor scale are applied by this study's run wrapper (the scenario has no keys for them yet); "
-        "preview time, friction and turbulence intensity are scenario keys of the coupling.",
+        "Inputs not varied in the coupled runs: the driver gain (no scenario key). The aerodynamic scale, "
+        "shelter-factor scale, preview time, friction and turbulence intensity are scenario keys of the coupling.",
     ])
     report.caveat("One-at-a-time ranges do not show interactions (e.g. tau and the aerodynamic level trade off "
                   "along a valley in the calibration, REFERENCE.md); the calibrated pair is the base.")
@@ -620,6 +467,3 @@ def run_study(study: SensitivityStudy, out_dir, *, workers=None, progress: bool 
     path = report.write(out_dir / "report.html")
     return {"standalone": stand, "coupled": coupled, "report": path}
 
-
-if __name__ == "__main__":
-    sys.exit(main())

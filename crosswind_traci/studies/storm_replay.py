@@ -31,13 +31,13 @@ import dataclasses
 import json
 import math
 import os
-import tomllib
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from ..errors import ConfigError
+from ..sweep.study_file import check_keys, check_tables, load_study_file, number, study_scenario
 from ..wind.storm import StormSeries, typhoon_passage
 
 #: the storm's window length [s] (10-minute means, GLOSSARY)
@@ -72,13 +72,6 @@ class StormStudy:
         return float(self.storm.time_s[-1]) + WINDOW_S / 2.0
 
 
-def _num(value, field, file, lo=-math.inf, hi=math.inf):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
-            or not lo <= value <= hi:
-        raise ConfigError(field, value, f"a number in [{lo}, {hi}]", file=file)
-    return float(value)
-
-
 def storm_series(table: dict, file=None) -> StormSeries:
     """The ``[storm]`` table -> a StormSeries in real time (window centres at 300, 900, ... s).
 
@@ -92,7 +85,7 @@ def storm_series(table: dict, file=None) -> StormSeries:
         if key not in _STORM_KEYS:
             raise ConfigError(f"storm.{key}", key, "one of " + ", ".join(sorted(_STORM_KEYS)), file=file)
     kind = table.get("kind", "typhoon_passage")
-    scale = _num(table.get("scale", 1.0), "storm.scale", file, 0.0, 10.0)
+    scale = number(table.get("scale", 1.0), "storm.scale", file, 0.0, 10.0)
     if kind == "typhoon_passage":
         kw = {k: table[k] for k in ("n_windows", "lowest_mps", "highest_mps", "overall_mean_mps", "peak_window",
                                     "direction_from_deg", "direction_veer_deg") if k in table}
@@ -104,7 +97,7 @@ def storm_series(table: dict, file=None) -> StormSeries:
         u = table.get("u10_mps")
         if not isinstance(u, list) or len(u) < 1:
             raise ConfigError("storm.u10_mps", u, "a list of 10-minute means U10 [m/s], one per window", file=file)
-        u = [_num(x, "storm.u10_mps", file, 0.0, 100.0) for x in u]
+        u = [number(x, "storm.u10_mps", file, 0.0, 100.0) for x in u]
         d = table.get("direction_from_deg", 0.0)
         d = [float(d)] * len(u) if not isinstance(d, list) else [float(x) for x in d]
         if len(d) != len(u):
@@ -142,8 +135,8 @@ def storm_from_csv(table: dict, site, file=None, base_dir=None) -> StormSeries:
         raise ConfigError("storm.anemometer", name, "one of " + ", ".join(names), file=file)
     height = float(site.exposure.road_height_m(mast.station_m)) + mast.height_m
     full = storm_from_anemometer(record, height, site.exposure.roughness_length_m, window_s=WINDOW_S)
-    t0 = _num(table.get("start_h", 0.0), "storm.start_h", file, 0.0, 1e5) * 3600.0
-    hours = _num(table.get("hours", 2.0), "storm.hours", file, 1.0 / 6.0, 1e4)
+    t0 = number(table.get("start_h", 0.0), "storm.start_h", file, 0.0, 1e5) * 3600.0
+    hours = number(table.get("hours", 2.0), "storm.hours", file, 1.0 / 6.0, 1e4)
     t = np.asarray(full.time_s, float) - t0
     keep = (t >= 0.0) & (t < hours * 3600.0)
     if not keep.any():
@@ -151,35 +144,21 @@ def storm_from_csv(table: dict, site, file=None, base_dir=None) -> StormSeries:
     storm = StormSeries(tuple(float(x) for x in t[keep]), tuple(np.asarray(full.u10_mps)[keep]),
                         tuple(np.asarray(full.direction_from_deg)[keep]),
                         f"{path.name} at {name}, hours {t0 / 3600:g}-{t0 / 3600 + hours:g}")
-    scale = _num(table.get("scale", 1.0), "storm.scale", file, 0.0, 10.0)
+    scale = number(table.get("scale", 1.0), "storm.scale", file, 0.0, 10.0)
     return storm.scaled(scale) if scale != 1.0 else storm
 
 
 def load_study(path) -> StormStudy:
-    path = Path(path)
-    if not path.is_file():
-        raise ConfigError("storm study", str(path), "an existing TOML file")
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError("(TOML syntax)", str(exc), "valid TOML", file=path) from None
-    return parse_study(data, file=str(path), base_dir=path.parent)
+    """Read a storm study file (``[run]``, ``[storm]``, ``[policy]``); errors name file and field."""
+    return load_study_file(path, "storm study", parse_study)
 
 
 def parse_study(data: dict, file: str = "<storm study>", base_dir=None) -> StormStudy:
     base_dir = Path(base_dir) if base_dir is not None else Path(".")
-    for key in data:
-        if key not in ("run", "storm", "policy"):
-            raise ConfigError(key, key, "tables [run], [storm], [policy]", file=file)
+    check_tables(data, ("run", "storm", "policy"), file, describe="tables [run], [storm], [policy]")
     run = data.get("run", {})
-    for key in run:
-        if key not in _RUN_KEYS:
-            raise ConfigError(f"run.{key}", key, "one of " + ", ".join(sorted(_RUN_KEYS)), file=file)
-    from .risk_study import DEFAULT_SCENARIO
-
-    scenario = (base_dir / run["scenario"]).resolve() if "scenario" in run else Path(DEFAULT_SCENARIO)
-    if not scenario.is_file():
-        raise ConfigError("run.scenario", run.get("scenario"), "an existing scenario file", file=file)
+    check_keys(run, _RUN_KEYS, "run", file)
+    scenario = study_scenario(run, "run", base_dir, file)
     storm_table = data.get("storm", {})
     if storm_table.get("kind") == "anemometer_csv":
         from ..coupling.scenario import load_scenario
@@ -205,9 +184,9 @@ def parse_study(data: dict, file: str = "<storm study>", base_dir=None) -> Storm
             raise ConfigError("policy", {}, "a [policy] table (the coupling's) or run.policy", file=file)
     kw = {}
     if "compression" in run:
-        kw["compression"] = _num(run["compression"], "run.compression", file, 1.0, 600.0)
+        kw["compression"] = number(run["compression"], "run.compression", file, 1.0, 600.0)
     if "turbulence_intensity" in run:
-        kw["turbulence_intensity"] = _num(run["turbulence_intensity"], "run.turbulence_intensity", file, 0.0, 0.6)
+        kw["turbulence_intensity"] = number(run["turbulence_intensity"], "run.turbulence_intensity", file, 0.0, 0.6)
     if "compare_without_policy" in run:
         kw["compare_without_policy"] = bool(run["compare_without_policy"])
     if "mode" in run:
@@ -215,7 +194,7 @@ def parse_study(data: dict, file: str = "<storm study>", base_dir=None) -> Storm
             raise ConfigError("run.mode", run["mode"], "'fast' or 'interactive'", file=file)
         kw["mode"] = run["mode"]
     if "seed" in run:
-        kw["seed"] = int(_num(run["seed"], "run.seed", file, 0, 2 ** 31 - 1))
+        kw["seed"] = int(number(run["seed"], "run.seed", file, 0, 2 ** 31 - 1))
     if "demand_level" in run:
         kw["demand_level"] = str(run["demand_level"])
     return StormStudy(file=str(file), scenario=scenario, storm=storm, policy=policy, policy_name=name, **kw)

@@ -15,6 +15,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, Callable
 
+from ..coupling.scenario import AERO_SCALE_RANGE, SHELTER_SCALE_RANGE
 from ..errors import ConfigError
 
 
@@ -86,7 +87,8 @@ def _site_file(value):
 
     if isinstance(value, str) and Path(value).is_file():
         return None
-    return "the path of an existing site TOML file (written by studies.barrier_study.write_layout_site)"
+    return ("the path of an existing site TOML file, relative to the sweep file or absolute (e.g. written by "
+            "studies.barriers.write_layout_site)")
 
 
 def _name(value):
@@ -99,14 +101,14 @@ def _mode(value):
 
 _P = Parameter
 #: Every parameter a sweep may set. Scenario paths follow crosswind_traci/coupling/scenario.py and GLOSSARY.md
-#: (``wind.speed_mps`` is ``U10``). Read by the coupling's scenario (notes/coupling_api.md, 06:15): all but
-#: vehicle_mix, driver_population, aero_coefficient_scale and shelter_factor_scale, which were requested
-#: (notes/requests_for_D.md); until it reads them, a run that sets one fails with the coupling's own
-#: ConfigError (recorded as failed, with that error). The sensitivity study (F) applies the last two through
-#: its own run wrapper.
+#: (``wind.speed_mps`` is ``U10``). The coupling's scenario reads all but driver_population; a run that sets it
+#: fails with the coupling's own ConfigError (recorded as failed, with that error). The scenario loader is
+#: the one place that validates a value against the network (e.g. a vehicle mix against the demand file's
+#: vtypes); the checks here catch type and range mistakes when the sweep is expanded, before any run.
 SUPPORTED_BY_COUPLING = frozenset({"wind_speed_mps", "wind_direction_deg", "turbulence_intensity", "policy",
                                    "mode", "end_s", "replicate", "demand_level", "demand_scale", "friction",
-                                   "preview_time_s", "barrier_layout"})
+                                   "preview_time_s", "barrier_layout", "vehicle_mix", "aero_coefficient_scale",
+                                   "shelter_factor_scale"})
 PARAMETERS: dict[str, Parameter] = {p.name: p for p in [
     _P("wind_speed_mps", "wind.speed_mps", "--wind-speed", False, _number(0.0, 80.0),
        "reference mean wind U10 [m/s] (GLOSSARY)"),
@@ -119,7 +121,7 @@ PARAMETERS: dict[str, Parameter] = {p.name: p for p in [
     _P("demand_scale", "demand.scale", None, False, _number(0.0, 10.0, low_open=True),
        "factor on the network's demand [-]"),
     _P("vehicle_mix", "demand.vehicle_mix", None, False, _name_or_table,
-       "vehicle mix: a named mix or a table class -> share"),
+       "vehicle mix: a level name of the network's demand file (its mix) or a table vtype -> share"),
     _P("driver_population", "drivers.population", None, False, _name_or_table,
        "driver population: a named population or a table"),
     _P("friction", "road.friction_coefficient", None, False, _number(0.05, 1.5),
@@ -127,18 +129,23 @@ PARAMETERS: dict[str, Parameter] = {p.name: p for p in [
     _P("policy", "policy", None, True, _policy,
        "operating rule: a name from crosswind_traci.studies.policies.POLICIES or a [policy] table"),
     _P("barrier_layout", "network.site_file", None, True, _site_file,
-       "wind-barrier layout: a site file with the layout's barriers (studies.barrier_study.write_layout_site)"),
+       "wind-barrier layout: a site file with the layout's barriers (studies.barriers.write_layout_site)"),
     _P("mode", "scenario.mode", "--mode", True, _mode, "coupling mode: 'fast' or 'interactive'"),
     _P("end_s", "scenario.end_s", "--end", True, _number(0.0, 1e7, low_open=True), "simulated time after warm-up [s]"),
     _P("aero_coefficient_scale", "physics.aero_coefficient_scale", None, False,
-       _number(0.0, 5.0, low_open=True), "factor on all aerodynamic coefficients [-] (sensitivity)"),
+       _number(*AERO_SCALE_RANGE), "factor on all aerodynamic coefficients [-] (sensitivity; 0: no wind loads)"),
     _P("preview_time_s", "drivers.preview_time_s", None, False, _number(0.1, 5.0),
        "driver preview time tau [s] (sensitivity)"),
-    _P("shelter_factor_scale", "site.shelter_factor_scale", None, False, _number(0.0, 2.0),
+    _P("shelter_factor_scale", "site.shelter_factor_scale", None, False, _number(*SHELTER_SCALE_RANGE),
        "factor on the site's shelter factors [-] (sensitivity)"),
     _P("replicate", None, None, False, _number(0, 1e9, integer=True),
        "replicate index: only enters the run's seed"),
 ]}
+
+
+#: parameters whose value names a file: given relative to the sweep file (or absolute); a run's id and seed
+#: hash the file's content, not its path (crosswind_traci.sweep.spec.identity_of)
+FILE_PARAMETERS = frozenset({"barrier_layout"})
 
 
 def check_parameter(name: str, value: Any, field: str, file: object) -> None:

@@ -26,9 +26,15 @@ The runs are grid points x random samples x replicates. A run's parameters are a
 all of them, and its seed is ``seeds.seed_from_parameters`` of all but the common-random-number
 (treatment) parameters. Sample ``i`` of parameter ``p`` is drawn from a generator keyed by ``(seed, p, i)``,
 so adding samples, grid values or replicates never changes an existing run's parameters, id or seed.
+
+File-valued parameters (``barrier_layout``: a site file) are given relative to the sweep file (or
+absolute); the run's scenario gets the absolute path, but its id and seed hash the file's *content*
+(:func:`file_digest`), never its path: moving or copying a sweep folder with its files and resuming there
+re-runs nothing, and a layout file whose content changed is a new run.
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
 import json
@@ -40,7 +46,8 @@ from pathlib import Path
 
 from .. import seeds
 from ..errors import ConfigError
-from .parameters import PARAMETERS, check_parameter
+from .parameters import FILE_PARAMETERS, PARAMETERS, check_parameter
+from .study_file import check_keys, check_tables, load_study_file
 
 #: `runner` names -> the command a run is executed with (the scenario file, --out and --seed follow).
 RUNNERS = {
@@ -80,15 +87,85 @@ class SweepSpec:
     standin: dict = field(default_factory=dict, repr=False)
 
 
+def _looks_like_path(text: str) -> bool:
+    return bool(text) and ("/" in text or "." in text)
+
+
+def _canonical(node, folder: Path, depth: int):
+    """A TOML value with every string that names an existing file (absolute, or relative to ``folder``)
+    replaced by that file's digest: what the file says, not where it and its references lie."""
+    if isinstance(node, dict):
+        return {k: _canonical(v, folder, depth) for k, v in node.items()}
+    if isinstance(node, list):
+        return [_canonical(v, folder, depth) for v in node]
+    if isinstance(node, str) and _looks_like_path(node):
+        candidate = Path(node) if Path(node).is_absolute() else folder / node
+        try:
+            if candidate.is_file():
+                return _file_digest(candidate.resolve(), depth + 1)
+        except OSError:
+            pass
+    return node
+
+
+def _file_digest(path: Path, depth: int = 0) -> str:
+    if path.suffix == ".toml" and depth < 4:
+        try:  # re-read every time: what it references may have changed while it did not
+            doc = tomllib.loads(path.read_text(encoding="utf-8"))
+        except (UnicodeDecodeError, tomllib.TOMLDecodeError):
+            doc = None
+        if doc is not None:  # comments and layout dropped, file references by content
+            data = json.dumps(_canonical(doc, path.parent, depth), sort_keys=True, separators=(",", ":"),
+                              default=str).encode("utf-8")
+            return "blake2b:" + hashlib.blake2b(data, digest_size=16).hexdigest()
+    stat = path.stat()
+    return _bytes_digest(str(path), stat.st_mtime_ns, stat.st_size)
+
+
+@functools.lru_cache(maxsize=256)
+def _bytes_digest(path: str, _mtime_ns: int, _size: int) -> str:
+    """Digest of a file's bytes (cached per path, modification time and size: networks are large)."""
+    h = hashlib.blake2b(digest_size=16)
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            h.update(chunk)
+    return "blake2b:" + h.hexdigest()
+
+
+def file_digest(path: str | Path) -> str:
+    """The content digest of a file, independent of where it lies: bytes for most files; for a TOML file
+    its parsed content (comments dropped) with every reference to another existing file (absolute, or
+    relative to the TOML file) replaced by that file's digest (e.g. a site file's ``site.network``)."""
+    return _file_digest(Path(path).resolve())
+
+
+def identity_of(parameters: dict) -> dict:
+    """The parameters as they enter a run's id and seed: file-valued ones by content (:func:`file_digest`)."""
+    out = dict(parameters)
+    for name in FILE_PARAMETERS:
+        if isinstance(out.get(name), str) and Path(out[name]).is_file():
+            out[name] = file_digest(out[name])
+    return out
+
+
 def run_id_of(parameters: dict) -> str:
-    """A run's id: a short stable hash of all its parameters (canonical JSON)."""
-    payload = json.dumps(parameters, sort_keys=True, separators=(",", ":"), default=str)
+    """A run's id: a short stable hash of all its parameters (canonical JSON; files by content)."""
+    payload = json.dumps(identity_of(parameters), sort_keys=True, separators=(",", ":"), default=str)
     return "run-" + hashlib.blake2b(payload.encode("utf-8"), digest_size=6).hexdigest()
 
 
 def seed_of(parameters: dict, common_random_numbers: tuple) -> int:
-    """A run's seed: a hash of its parameters except the common-random-number (treatment) ones."""
-    return seeds.seed_from_parameters({k: v for k, v in parameters.items() if k not in common_random_numbers})
+    """A run's seed: a hash of its parameters (files by content) except the common-random-number
+    (treatment) ones."""
+    return seeds.seed_from_parameters({k: v for k, v in identity_of(parameters).items()
+                                       if k not in common_random_numbers})
+
+
+def _resolve_file(name: str, value, base_dir: Path):
+    """A file-valued parameter relative to the sweep file, made absolute (the run reads it elsewhere)."""
+    if name in FILE_PARAMETERS and isinstance(value, str) and value and not Path(value).is_absolute():
+        return str((base_dir / value).resolve())
+    return value
 
 
 def _draw(name: str, dist: dict, index: int, base_seed: int, field_: str, file: str):
@@ -123,15 +200,12 @@ def _positive_int(table: dict, key: str, default: int, field_: str, file: str, m
 def parse_sweep(data: dict, file: str = "<sweep>", base_dir: Path | None = None) -> SweepSpec:
     """Validate a sweep table and expand it into runs (see the module docstring for the format)."""
     base_dir = Path(base_dir) if base_dir is not None else Path(".")
-    for key in data:
-        if key not in _TOP_KEYS:
-            raise ConfigError(key, key, "tables " + ", ".join(sorted(_TOP_KEYS)), file=file)
+    check_tables(data, _TOP_KEYS, file)
     sweep = data.get("sweep", {})
-    for key in sweep:
-        if key not in _SWEEP_KEYS:
-            raise ConfigError(f"sweep.{key}", key, "one of " + ", ".join(sorted(_SWEEP_KEYS)), file=file)
-    fixed = data.get("fixed", {})
-    grid = data.get("grid", {})
+    check_keys(sweep, _SWEEP_KEYS, "sweep", file)
+    fixed = {k: _resolve_file(k, v, base_dir) for k, v in data.get("fixed", {}).items()}
+    grid = {k: [_resolve_file(k, v, base_dir) for v in vs] if isinstance(vs, list) else vs
+            for k, vs in data.get("grid", {}).items()}
     random = dict(data.get("random", {}))
 
     for name, value in fixed.items():
@@ -206,7 +280,7 @@ def parse_sweep(data: dict, file: str = "<sweep>", base_dir: Path | None = None)
 
     names = list(grid)
     grid_points = [dict(zip(names, combo)) for combo in itertools.product(*grid.values())] or [{}]
-    sample_points = [{name: _draw(name, dist, i, random_seed, f"random.{name}", file)
+    sample_points = [{name: _resolve_file(name, _draw(name, dist, i, random_seed, f"random.{name}", file), base_dir)
                       for name, dist in distributions.items()} for i in range(samples)] or [{}]
     runs, seen = [], set()
     for g, s, r in itertools.product(grid_points, sample_points, range(replicates)):
@@ -215,7 +289,8 @@ def parse_sweep(data: dict, file: str = "<sweep>", base_dir: Path | None = None)
             check_parameter(name, value, f"random.{name}", file)
         rid = run_id_of(params)
         if rid in seen:
-            raise ConfigError("grid", params, "distinct parameter sets (a value is listed twice)", file=file)
+            raise ConfigError("grid", params, "distinct parameter sets (a value is listed twice; files count by "
+                              "their content, so two identical layout files are one run)", file=file)
         seen.add(rid)
         runs.append(RunSpec(rid, params, seed_of(params, tuple(crn))))
 
@@ -239,11 +314,4 @@ def parse_sweep(data: dict, file: str = "<sweep>", base_dir: Path | None = None)
 
 def load_sweep(path: str | Path) -> SweepSpec:
     """Read and expand SWEEP.toml; errors name the file and the field."""
-    path = Path(path)
-    if not path.is_file():
-        raise ConfigError("SWEEP", str(path), "an existing sweep TOML file")
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError("(TOML syntax)", str(exc), "valid TOML", file=path) from None
-    return parse_sweep(data, file=str(path), base_dir=path.parent)
+    return load_study_file(path, "SWEEP", parse_sweep)

@@ -42,11 +42,21 @@ class StateStore:
             return None
 
     def ensure(self, run_id: str, parameters: dict, seed: int) -> dict:
-        """The run's record, created as ``pending`` if new; a changed seed is an error (never reseed)."""
+        """The run's record, created as ``pending`` if new; a changed seed is an error (never reseed).
+
+        The same run id with other parameter values means a moved sweep (file-valued parameters are
+        identified by content, spec.identity_of, so their paths may differ): the record takes the current
+        values, with a note in its history."""
         record = self.get(run_id)
         if record is None:
             record = {"run_id": run_id, "parameters": parameters, "seed": seed, "state": "pending",
                       "attempts": 0, "error": None, "history": []}
+            write_json_atomic(self.path(run_id), record)
+        elif record["seed"] == seed and json.loads(json.dumps(parameters, default=str)) != record["parameters"]:
+            record["history"].append({"state": record["state"], "error": None, "time": time.time(),
+                                      "note": "parameters re-read (same content, e.g. files at a new path): "
+                                              + json.dumps(record["parameters"], sort_keys=True, default=str)})
+            record["parameters"] = parameters
             write_json_atomic(self.path(run_id), record)
         elif record["seed"] != seed:
             from ..errors import ConfigError

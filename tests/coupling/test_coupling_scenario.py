@@ -180,3 +180,115 @@ def test_warm_state_save_and_load_give_the_same_run(tmp_path, monkeypatch):
     pd.testing.assert_frame_equal(ea, eb)
     xa = pd.read_parquet(tmp_path / "a" / "exposure.parquet")
     assert xa["vehicle_km"].sum() > 0  # counted only after the warm-up
+
+
+# ---------------------------------------------------------------------------------------------------
+# perturbation keys: physics.aero_coefficient_scale, site.shelter_factor_scale, demand.vehicle_mix
+def _track_raw():
+    """The shipped test-track scenario as a dict (its route file is build-nets' test_track.mixed.rou.xml)."""
+    import tomllib
+    from pathlib import Path
+
+    d = Path(__file__).resolve().parents[2] / "sumo_nets" / "test_track"
+    return tomllib.loads((d / "scenario.toml").read_text()), d
+
+
+def test_perturbation_keys_are_read_with_defaults():
+    raw, d = _track_raw()
+    sc = load_scenario(raw, base_dir=d)
+    assert (sc.aero_coefficient_scale, sc.shelter_factor_scale, sc.vehicle_mix) == (1.0, 1.0, ())
+    raw["physics"] = {"aero_coefficient_scale": 0.0}
+    raw["site"] = {"shelter_factor_scale": 1.2}
+    raw["demand"]["vehicle_mix"] = {"coach": 0.25, "light_van": 0.75}
+    sc = load_scenario(raw, base_dir=d)
+    assert sc.aero_coefficient_scale == 0.0 and sc.shelter_factor_scale == 1.2
+    assert dict(sc.vehicle_mix) == {"coach": 0.25, "light_van": 0.75}
+    assert sc.to_dict()["vehicle_mix"] == {"coach": 0.25, "light_van": 0.75}
+    # a level name of the network's demand file stands for that level's mix
+    raw["demand"]["vehicle_mix"] = "mixed"
+    from crosswind_traci.network.demand import load_demand
+
+    assert dict(load_scenario(raw, base_dir=d).vehicle_mix) == load_demand(d / "test_track.demand.toml").levels["mixed"].mix
+
+
+@pytest.mark.parametrize("section, key, value, field", [
+    ("physics", "aero_coefficient_scale", -0.5, "physics.aero_coefficient_scale"),
+    ("physics", "aero_coefficient_scale", 20.0, "physics.aero_coefficient_scale"),
+    ("physics", "aero_coefficient_scale", "x", "physics.aero_coefficient_scale"),
+    ("physics", "nonsense", 1.0, "physics.nonsense"),
+    ("site", "shelter_factor_scale", 2.5, "site.shelter_factor_scale"),
+    ("site", "shelter_factor_scale", -0.1, "site.shelter_factor_scale"),
+    ("demand", "vehicle_mix", {"compact_car": 0.5, "coach": 0.4}, "demand.vehicle_mix"),
+    ("demand", "vehicle_mix", {"tractor": 1.0}, "demand.vehicle_mix.tractor"),
+    ("demand", "vehicle_mix", {"coach": 1.5, "light_van": -0.5}, "demand.vehicle_mix.coach"),
+    ("demand", "vehicle_mix", "rush_hour", "demand.vehicle_mix"),
+    ("demand", "vehicle_mix", 3, "demand.vehicle_mix"),
+])
+def test_bad_perturbation_values_stop_before_sumo_starts(tmp_path, monkeypatch, section, key, value, field):
+    from crosswind_traci.coupling import run as R
+
+    def no_sumo(*a, **k):
+        raise AssertionError("SUMO was started")
+
+    monkeypatch.setattr(R, "_sumo_module", no_sumo)
+    raw, d = _track_raw()
+    raw.setdefault(section, {})[key] = value
+    with pytest.raises(ConfigError) as info:
+        R.run_scenario(_scenario_file(tmp_path, raw, d), tmp_path / "out")
+    assert info.value.field == field
+    assert info.value.file is not None and str(info.value.file).endswith("scenario.toml")
+    assert info.value.allowed and field in str(info.value)  # what is allowed, said with the field
+
+
+def _scenario_file(tmp_path, raw, d):
+    """``raw`` written as a scenario file in ``tmp_path`` with its paths pointing at ``d``."""
+    from crosswind_traci.sweep.scenario import dumps_toml
+
+    raw = dict(raw)
+    raw["network"] = {k: str(d / v) for k, v in raw["network"].items()}
+    raw["demand"] = {**raw["demand"], "route_files": [str(d / f) for f in raw["demand"]["route_files"]]}
+    path = tmp_path / "scenario.toml"
+    path.write_text(dumps_toml(raw))
+    return path
+
+
+def test_vehicle_mix_needs_build_nets_route_files(scenario_dir):
+    body = BASE.replace('route_files = ["demand.rou.xml"]',
+                        'route_files = ["demand.rou.xml"]\n    vehicle_mix = { car = 1.0 }')
+    with pytest.raises(ConfigError) as info:
+        load_scenario(_write(scenario_dir, body))
+    assert info.value.field == "demand.vehicle_mix" and "build-nets" in info.value.allowed
+
+
+def test_run_applies_the_keys_before_sumo(tmp_path, monkeypatch):
+    """run_scenario's apply_perturbations: mixed route file (same flows, new split), scaled site, scaled fleet."""
+    import xml.etree.ElementTree as ET
+
+    from crosswind_traci.coupling.run import apply_perturbations
+    from crosswind_traci.network.site import load_site
+    from crosswind_traci.physics import kernel as K
+    from crosswind_traci.physics.fleet import AIR_DENSITY
+
+    monkeypatch.setenv("CROSSWIND_CACHE_DIR", str(tmp_path / "cache"))
+    raw, d = _track_raw()
+    raw["physics"] = {"aero_coefficient_scale": 0.5}
+    raw["site"] = {"shelter_factor_scale": 0.8}
+    raw["demand"]["vehicle_mix"] = {"coach": 0.25, "light_van": 0.75}
+    sc = load_scenario(raw, base_dir=d)
+    site = load_site(sc.site_file, net_file=sc.net_file)
+    sc2, site2, fleet = apply_perturbations(sc, site, None)
+    (rf,) = sc2.route_files
+    assert rf.parent == tmp_path / "cache" / "route_files"
+    flows = {f.get("type"): float(f.get("period")[4:-1]) for f in ET.parse(rf).getroot().iter("flow")}
+    total = 900.0 / 3600.0  # the level's flow on its one route [veh/s]
+    assert flows == pytest.approx({"coach": 0.25 * total, "light_van": 0.75 * total}, rel=1e-5)
+    assert apply_perturbations(sc, site, None)[0].route_files == sc2.route_files  # content-named: reused
+    assert site2 is not site and len(site2.features) == len(site.features)
+    fleet.add("compact_car", 25.0)
+    assert fleet._cp[fleet._class_index["compact_car"], K.CP_RHO] == pytest.approx(0.5 * AIR_DENSITY)
+    with pytest.raises(ConfigError, match="physics.aero_coefficient_scale"):
+        apply_perturbations(sc, site, object())  # a caller's own fleet cannot also take the scale
+    with pytest.raises(ConfigError, match="site.shelter_factor_scale"):
+        apply_perturbations(sc, site, None, wind=object())  # nor a caller's own wind the shelter scale
+    plain = load_scenario(_track_raw()[0], base_dir=d)
+    assert apply_perturbations(plain, site, None) == (plain, site, None)  # defaults: nothing changes

@@ -268,3 +268,56 @@ def test_road_height_rises_continuously_onto_the_bridge_deck(expressway):
     assert float(h(5400.0)) == pytest.approx(50.0)
     assert float(h(1500.0)) == 0.0 and expressway.exposure.kind_at(1500.0) == "tunnel"
     assert float(h(3000.0)) == pytest.approx(8.0)  # valley embankment
+
+
+# ---------------------------------------------------------------------------------------------------
+# scale_shelter (scenario key site.shelter_factor_scale)
+@pytest.mark.parametrize("factor", [0.8, 1.2, 0.0])
+def test_scale_shelter_changes_the_local_mean_wind_behind_barriers_by_the_factor(expressway, factor):
+    """In each barrier's and cutting's fully sheltered middle the local mean wind is shelter_factor x the
+    open-road wind (wind.field), so scaling the shelter factors scales it by the factor; elsewhere nothing
+    moves. Steady wind square to the road at each feature (a feature acts on the wind component across
+    the road: wind.modifiers), no turbulence."""
+    from crosswind_traci.network.site import scale_shelter
+    from crosswind_traci.wind.field import WindField
+
+    scaled = scale_shelter(expressway, factor)
+
+    def fields(direction_deg):
+        kw = dict(u10_mps=20.0, direction_from_deg=direction_deg % 360.0, turbulence=False, duration_s=10.0)
+        return WindField(expressway, **kw), WindField(scaled, **kw)
+
+    checked = 0
+    for f0, f1 in zip(expressway.features, scaled.features):
+        assert f0.name == f1.name
+        if f0.kind not in ("barrier", "cutting"):
+            assert f1 == f0
+            continue
+        assert f1.shelter_factor == pytest.approx(min(1.0, factor * f0.shelter_factor))
+        assert f1.start_chainage_m == f0.start_chainage_m and f1.end_chainage_m == f0.end_chainage_m
+        if factor * f0.shelter_factor > 1.0:
+            continue
+        mid = f0.chainage_m + 0.5 * f0.length_m  # beyond the recovery / transition lengths
+        w0, w1 = fields(float(expressway.carriageway(f0.carriageway).heading_deg(mid)) + 90.0)
+        ratio = w1.local_mean_mps(f0.carriageway, mid, 1.5) / w0.local_mean_mps(f0.carriageway, mid, 1.5)
+        # 5e-4: on a curve the field's table interpolates the heading's cos and sin linearly, so the weight
+        # |sin(wind - heading)| is 1 - O(1e-4) there rather than 1 (cutting_EB: 0.80004)
+        assert ratio == pytest.approx(factor, abs=5e-4), f0.name
+        checked += f0.kind == "barrier"
+    assert checked >= 3  # the expressway's three valley barriers
+    # outside every shelter the wind is the same: the tunnel-free start of the eastbound carriageway
+    w0, w1 = fields(0.0)
+    x = np.array([10.0, 50.0])
+    assert np.allclose(w1.local_mean_mps("EB", x, 1.5), w0.local_mean_mps("EB", x, 1.5))
+
+
+def test_scale_shelter_is_pure_and_refuses_bad_factors(expressway):
+    from crosswind_traci.network.site import scale_shelter
+
+    before = [f.shelter_factor for f in expressway.features if f.kind == "barrier"]
+    scale_shelter(expressway, 0.5)
+    assert [f.shelter_factor for f in expressway.features if f.kind == "barrier"] == before
+    assert scale_shelter(expressway, 1.0) is expressway
+    for bad in (-0.1, float("nan"), "0.8"):
+        with pytest.raises(ConfigError, match="shelter_factor_scale"):
+            scale_shelter(expressway, bad)

@@ -101,6 +101,23 @@ def test_shipped_study_file_parses_and_every_layout_is_valid(site, tmp_path):
     assert B.barrier_length_m(tables["full_length"]) > B.barrier_length_m(tables["exposed_features"]) > 0
 
 
+def test_layout_runs_keep_their_ids_when_the_results_folder_moves(tmp_path):
+    """The sweep's run ids and seeds hash each layout site file's content, not its path (results in another
+    folder resume instead of re-running); the layouts are distinct runs."""
+    from crosswind_traci.sweep.spec import parse_sweep
+
+    study = B.load_study(B.Path(__file__).resolve().parents[2] / "analysis" / "sweeps" / "barriers.toml")
+    specs = []
+    for folder in ("here", "there/deeper"):
+        _, files, _ = B.prepare_layouts(study, tmp_path / folder)
+        specs.append(parse_sweep(B.sweep_table(study, files), file="<barriers>"))
+    a, b = specs
+    assert [(r.run_id, r.seed) for r in a.runs] == [(r.run_id, r.seed) for r in b.runs]
+    points = len(files) * len(study.wind_speed_mps) * len(study.wind_direction_deg) * study.replicates
+    assert len({r.run_id for r in a.runs}) == len(a.runs) == points
+    assert a.runs[0].parameters["barrier_layout"] != b.runs[0].parameters["barrier_layout"]
+
+
 # ------------------------------------------------------------------ arithmetic on hand tables
 def test_cost_and_per_km_arithmetic_on_a_hand_table():
     counts = pd.DataFrame([

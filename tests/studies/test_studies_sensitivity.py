@@ -36,21 +36,6 @@ def test_threshold_matches_the_characteristic_curve_bisection():
     assert abs(mine["threshold_mps"] - ref) <= 0.5
 
 
-def test_perturbed_fleet_scales_air_density_and_friction_and_driver():
-    from crosswind_traci.physics import default_driver
-    from crosswind_traci.physics import kernel as K
-    from crosswind_traci.physics.fleet import AIR_DENSITY
-
-    fleet = S.perturbed_fleet(aero_coefficient_scale=1.25, friction=0.6, preview_time_factor=1.5)
-    slots = fleet.add(["compact_car", "compact_car"], [25.0, 25.0], 0.0, True)
-    cid = fleet._class_index["compact_car"]
-    assert fleet._cp[cid, K.CP_RHO] == pytest.approx(1.25 * AIR_DENSITY)
-    assert np.allclose(fleet.mu[slots], 0.6)
-    assert np.allclose(fleet.tau[slots], 1.5 * default_driver().preview_time_s)
-    fleet.add("compact_car", 25.0)  # the class row is scaled once, not per add
-    assert fleet._cp[cid, K.CP_RHO] == pytest.approx(1.25 * AIR_DENSITY)
-
-
 def test_tornado_rows_sorted_by_swing():
     table = pd.DataFrame({"input": ["base", "a", "a", "b", "b", "c"], "level": ["base", "low", "high", "low", "high", "low"],
                           "change": [0.0, -1.0, 2.0, 0.5, -0.5, -4.0]})
@@ -59,23 +44,31 @@ def test_tornado_rows_sorted_by_swing():
     assert list(rows["swing"]) == [1.0, 3.0, 4.0]
 
 
-def test_wrapped_keys_are_taken_out_and_shelter_factors_scaled(tmp_path):
-    from crosswind_traci.network import site_file
-    from crosswind_traci.network.site import load_site
+def test_coupled_runs_are_plain_crosswind_runs_whose_scenario_reads_every_input():
+    """No wrapper: each run of the study's sweep is `crosswind run` of a scenario that the coupling's loader
+    reads, with every input at its scenario key (physics., site., drivers., road., wind.)."""
+    from crosswind_traci.coupling.scenario import load_scenario
+    from crosswind_traci.sweep.scenario import load_base, run_scenario_text
+    from crosswind_traci.sweep.spec import RUNNERS
+    import tomllib
 
-    data = {"physics": {"aero_coefficient_scale": 1.2}, "drivers": {"preview_time_s": 1.5},
-            "road": {"friction_coefficient": 0.6}, "site": {"shelter_factor_scale": 0.8}, "wind": {"speed_mps": 25.0}}
-    values = S._pop_wrapped(data)
-    assert values == {"aero_coefficient_scale": 1.2, "shelter_factor_scale": 0.8}
-    # what remains is a scenario the coupling reads (tau and friction are its own keys)
-    assert data == {"drivers": {"preview_time_s": 1.5}, "road": {"friction_coefficient": 0.6}, "wind": {"speed_mps": 25.0}}
-    base = load_site(site_file("expressway"))
-    scaled = load_site(S.scaled_shelter_site(site_file("expressway"), 0.8, tmp_path / "s.site.toml"))
-    before = {f.name: f.shelter_factor for f in base.features if f.kind in ("barrier", "cutting")}
-    after = {f.name: f.shelter_factor for f in scaled.features if f.kind in ("barrier", "cutting")}
-    assert before and set(before) == set(after)
-    for name in before:
-        assert after[name] == pytest.approx(min(1.0, 0.8 * before[name]))
+    study = S.load_study(ROOT / "analysis" / "sweeps" / "sensitivity.toml")
+    spec, labels = S.sweep_spec(study)
+    assert spec.command == tuple(RUNNERS["crosswind-run"])
+    base = load_base(spec.scenario)
+    field = {"aero_coefficient_scale": lambda sc: sc.aero_coefficient_scale,
+             "shelter_factor_scale": lambda sc: sc.shelter_factor_scale,
+             "preview_time_s": lambda sc: sc.drivers.preview_time_s,
+             "friction": lambda sc: sc.friction_scale,
+             "turbulence_intensity": lambda sc: sc.wind.turbulence_intensity}
+    seen = set()
+    for r in spec.runs:
+        sc = load_scenario(tomllib.loads(run_scenario_text(base, r.parameters)), base_dir=Path(spec.scenario).parent)
+        for name, get in field.items():
+            if name in r.parameters:
+                assert get(sc) == pytest.approx(r.parameters[name]), (labels[r.run_id], name)
+                seen.add(name)
+    assert seen == set(field)
 
 
 def test_shipped_study_and_one_at_a_time_sweep_on_one_seed():
