@@ -101,3 +101,22 @@ class StubFleet:
         y1 = y0 + (target - y0) * (1.0 - np.exp(-duration_s / self.tau))
         self.lateral_offset_m[slots] = y1
         self.yaw_angle_rad[slots] = (y1 - y0) / duration_s / np.maximum(np.asarray(speed_mps), 1.0)
+
+
+EXPRESSWAY = Path(__file__).resolve().parents[2] / "sumo_nets" / "expressway"
+
+
+def expressway_scenario(warmup_s: float, end_s: float) -> dict:
+    """The shipped default scenario as a dict with absolute paths, shortened to ``warmup_s`` and ``end_s``,
+    with jam teleports live (SUMO's default 300 s shortened to 120 s, still far above any wait in free
+    flow), so that "no teleports" is a real check of the coupling."""
+    import tomllib
+
+    raw = tomllib.loads((EXPRESSWAY / "scenario.toml").read_text())
+    raw["network"]["net_file"] = str(EXPRESSWAY / raw["network"]["net_file"])
+    raw["network"]["site_file"] = str(EXPRESSWAY / raw["network"]["site_file"])
+    raw["demand"]["route_files"] = [str(EXPRESSWAY / f) for f in raw["demand"]["route_files"]]
+    raw["demand"]["warmup_s"] = warmup_s
+    raw["scenario"]["end_s"] = end_s
+    raw["sumo"]["time-to-teleport"] = 120
+    return raw

@@ -10,12 +10,12 @@ error mid-run leaves partial outputs and ``complete: false``.
 from __future__ import annotations
 
 import json
-import tomllib
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+from coupling_helpers import expressway_scenario
 
 from crosswind_traci.errors import ConfigError, SimulationError
 
@@ -28,17 +28,8 @@ COUNTED_S = 40.0
 
 def _scenario(**changes) -> dict:
     """The shipped default scenario as a dict with absolute paths, shortened for tests."""
-    raw = tomllib.loads((NETS / "expressway" / "scenario.toml").read_text())
-    base = NETS / "expressway"
-    raw["network"]["net_file"] = str(base / raw["network"]["net_file"])
-    raw["network"]["site_file"] = str(base / raw["network"]["site_file"])
-    raw["demand"]["route_files"] = [str(base / f) for f in raw["demand"]["route_files"]]
-    raw["demand"]["warmup_s"] = WARMUP_S
-    raw["scenario"]["end_s"] = WARMUP_S + COUNTED_S
+    raw = expressway_scenario(WARMUP_S, WARMUP_S + COUNTED_S)
     raw["wind"]["speed_mps"] = 25.0
-    # jam teleports live (SUMO's default is 300 s; 120 s is still far above any wait in free flow), so
-    # that "no teleports" is a real check of the coupling
-    raw["sumo"]["time-to-teleport"] = 120
     for key, value in changes.items():
         section, field = key.split("__")
         raw.setdefault(section, {})[field] = value

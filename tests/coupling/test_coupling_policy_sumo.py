@@ -20,17 +20,15 @@ from __future__ import annotations
 
 import json
 import math
-import tomllib
-from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 import pandas as pd
 import pytest
+from coupling_helpers import expressway_scenario
 
 pytestmark = pytest.mark.sumo
 
-NETS = Path(__file__).resolve().parents[2] / "sumo_nets"
 WARMUP_S = 240.0
 END_S = 360.0
 ANEMOMETER = "bridge_midspan"
@@ -47,15 +45,7 @@ SLOW_DOWN_S = 3.0
 
 
 def _scenario() -> dict:
-    raw = tomllib.loads((NETS / "expressway" / "scenario.toml").read_text())
-    base = NETS / "expressway"
-    raw["network"]["net_file"] = str(base / raw["network"]["net_file"])
-    raw["network"]["site_file"] = str(base / raw["network"]["site_file"])
-    raw["demand"]["route_files"] = [str(base / f) for f in raw["demand"]["route_files"]]
-    raw["demand"]["warmup_s"] = WARMUP_S
-    raw["scenario"]["end_s"] = END_S
-    # jam teleports live (as in test_coupling_expressway): a vehicle stranded behind a ban would show
-    raw["sumo"]["time-to-teleport"] = 120
+    raw = expressway_scenario(WARMUP_S, END_S)  # jam teleports live: a vehicle stranded behind a ban would show
     raw["policy"] = {"anemometer": ANEMOMETER, "averaging_s": AVERAGING_S, "lag_s": LAG_S,
                      "speed_limit": [dict(LIMIT)], "ban": [dict(BAN)]}
     return raw
