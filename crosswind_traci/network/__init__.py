@@ -7,12 +7,15 @@
 """
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from .site import FEATURE_KINDS, Site, load_site
 
-#: the repository's network folder (one sub-folder per network: sources, built net, site, demand)
-NETS_DIR = Path(__file__).resolve().parents[2] / "sumo_nets"
+#: the network folder (one sub-folder per network: sources, built net, site, demand): the repository's
+#: ``sumo_nets/`` next to the package (an editable install from a clone, as the Makefile does), or the
+#: folder named by ``CROSSWIND_NETS_DIR`` (a wheel install has no sumo_nets/ next to the package)
+NETS_DIR = Path(os.environ.get("CROSSWIND_NETS_DIR") or Path(__file__).resolve().parents[2] / "sumo_nets")
 
 #: networks the build knows, default first
 NETWORKS = ("expressway", "test_track")

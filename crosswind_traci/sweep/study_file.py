@@ -13,11 +13,12 @@ from pathlib import Path
 from typing import Callable, TypeVar
 
 from ..errors import ConfigError
+from ..network import NETS_DIR
 
 __all__ = ["DEFAULT_SCENARIO", "check_keys", "check_tables", "load_study_file", "number", "study_scenario"]
 
 #: the default scenario of the studies (issue #4: the expressway at peak demand)
-DEFAULT_SCENARIO = Path(__file__).resolve().parents[2] / "sumo_nets" / "expressway" / "scenario.toml"
+DEFAULT_SCENARIO = NETS_DIR / "expressway" / "scenario.toml"
 
 T = TypeVar("T")
 
