@@ -730,3 +730,9 @@ def write_outputs(study, site, tables, effects, cands, best, runs, out_dir, repo
     report.caveat("The barrier model is a shelter factor on the mean and turbulent wind; the wind-tunnel "
                   "behaviour of a real screen (e.g. Charuvisit et al. 2004) is represented only by porosity, "
                   "height and the end recovery length.")
+    report.caveat("Barrier ends and gaps: a vehicle trimmed to the open-road wind drifts upwind where a barrier "
+                  "starts (its driver's held counter-steer meets a halved wind) until the driver re-trims, 3 trim "
+                  "time constants or 0.4-0.8 km at 100 km/h (docs/wind.md, barrier ends). Barriers shorter than "
+                  "that, and gaps, can add protrusions; behind a long barrier the rate falls far below the "
+                  "unsheltered one. The size of the drift rests on the assumed drivers' re-trim time (no "
+                  "measured data): check it before deciding a barrier's length or its gaps on these numbers.")
