@@ -11,7 +11,11 @@ and the numba kernels are built/compiled outside the loop. Prints as its last li
      "vehicles_in_zones_mean", "vehicles_mean"}
 
 overhead_us_per_zone_vehicle_step = (loop time coupled fast - loop time plain) / vehicle-steps in zones:
-everything the coupling adds (physics, wind, TraCI calls, events, bookkeeping).
+everything the coupling adds (physics, wind, TraCI calls, events, bookkeeping, and what SUMO's own step
+spends more on the moved vehicles). The line before it (stderr) is the detail: the coupling's CPU time by
+part of its step per zone vehicle-step (``StepTimings.parts``: traci_read, leave, enter, bookkeeping,
+exposure, events, wind, physics_core, traci_write), per-vehicle-step costs of the four runs, the
+interactive run's vehicles, and the machine's load average before and after.
 
 Usage: python benchmarks/bench_coupling.py [--duration 600] [--scenario PATH]
 """
@@ -37,21 +41,51 @@ def _one(kind: str, scenario: str, duration: float, out: str, queue) -> None:
     end = sc.begin_s + sc.warmup_s + duration
     coupled = kind.startswith("coupled")
     mode = "interactive" if kind in ("coupled_interactive", "plain_sublane") else "fast"
-    if coupled:  # compile the kernels before the timed loop (numba caches them on disk too)
-        import numpy as np
-
-        from crosswind_traci.physics import Fleet
-
-        f = Fleet()
-        s = f.add(["compact_car"], 25.0)
-        f.advance(s, 0.1, np.array([25.0]), np.zeros((1, f.sample_points)), np.array([1.57]))
+    if coupled:  # load the compiled kernels before the timed loop (numba caches them on disk)
+        _load_kernels()
+    parts = _record_step_parts()
     res = run_scenario(sc, out, end_s=end, mode=mode, coupled=coupled, progress=False)
     info = res.info
     queue.put({"kind": kind, "loop_s": info["timings_s"]["loop_cpu"], "wall_s": info["timings_s"]["loop"], "vehicles_mean": info["vehicles_mean"],
                "zone_vehicle_steps": info.get("coupling", {}).get("zone_vehicle_steps", 0),
                "steps": info.get("coupling", {}).get("steps", int(round(duration / 0.1))),
                "coupling_s": info["timings_s"].get("coupling"), "physics_s": info["timings_s"].get("physics"),
-               "complete": res.complete})
+               "parts_s": parts, "complete": res.complete})
+
+
+def _record_step_parts() -> dict:
+    """A dict that receives the coupling's CPU time by part of its step (``StepTimings.parts``) when the
+    run finishes (run_scenario keeps the coupling object to itself)."""
+    from crosswind_traci.coupling import plugin
+
+    parts: dict = {}
+    finish = plugin.CrosswindCoupling.finish
+
+    def finish_and_record(self):
+        parts.update(self.timings.parts)
+        return finish(self)
+
+    plugin.CrosswindCoupling.finish = finish_and_record
+    return parts
+
+
+def _load_kernels() -> None:
+    """Call every compiled kernel of the hot path once on a toy input: advance, trim (zone entry trimmed
+    to the mean wind) and the wind field's body-point sampler. Loading them from numba's cache costs
+    ~0.3 s per process, a one-off that does not belong to the per-step cost."""
+    import numpy as np
+
+    from crosswind_traci.physics import Fleet
+    from crosswind_traci.wind import field
+
+    f = Fleet()
+    s = f.add(["compact_car"], 25.0, trim_wind_speed_mps=5.0)
+    f.advance(s, 0.1, np.array([25.0]), np.zeros((1, f.sample_points)), np.array([1.57]))
+    table = np.ones((2, 9))
+    field._body_point_speeds(np.zeros(1, np.int64), np.zeros(1), np.zeros((1, 1)), np.ones(1), table,
+                             np.zeros(1, np.int64), np.full(1, 2, np.int64), 1.0, 1.0, 0.1, 0.0, 1.0, 1.0,
+                             0.1, np.zeros(2), np.zeros(2), 0.0, 0.0, 5.0, True, np.empty((1, 1)),
+                             field.KIND_SPEED, 0.0)
 
 
 def run(kind: str, scenario: str, duration: float, out: str) -> dict:
@@ -69,6 +103,7 @@ def main(argv=None) -> int:
     ap.add_argument("--scenario", default=str(DEFAULT_SCENARIO))
     ap.add_argument("--duration", type=float, default=600.0, help="simulated seconds after the warm state")
     args = ap.parse_args(argv)
+    load_before = os.getloadavg()
     with tempfile.TemporaryDirectory() as tmp:
         results = {}
         for kind in ("plain", "coupled_fast", "plain_sublane", "coupled_interactive"):
@@ -100,7 +135,14 @@ def main(argv=None) -> int:
               "interactive_us_per_vehicle_step": 1e6 * per_vehicle_step(inter),
               "interactive_vehicles_mean": inter["vehicles_mean"], "plain_sublane_vehicles_mean": sub["vehicles_mean"],
               "interactive_over_plain_sublane_vehicles": inter["vehicles_mean"] / max(1e-9, sub["vehicles_mean"]),
-              "interactive_over_plain_sublane_per_vehicle_step": per_vehicle_step(inter) / per_vehicle_step(sub)}
+              "interactive_over_plain_sublane_per_vehicle_step": per_vehicle_step(inter) / per_vehicle_step(sub),
+              # the coupling's CPU time by part of its step, per zone vehicle-step (fast and interactive)
+              "fast_parts_us_per_zone_vehicle_step": {k: 1e6 * v / zvs for k, v in fast["parts_s"].items()},
+              "interactive_parts_us_per_zone_vehicle_step": {
+                  k: 1e6 * v / max(1, inter["zone_vehicle_steps"]) for k, v in inter["parts_s"].items()},
+              "interactive_coupling_s": inter["coupling_s"],
+              # CPU time is per process, but the machine's load (other processes on its cores) still shows
+              "loadavg_1_5_15_before": load_before, "loadavg_1_5_15_after": os.getloadavg()}
     print(json.dumps(detail), file=sys.stderr)
     print(json.dumps(summary))
     return 0

@@ -51,10 +51,16 @@ def outline_half_width_m(length_m, width_m, yaw_rad):
 
 def marking_excursions_m(offset_left_m, yaw_rad, length_m, width_m, lane_width_m):
     """Distance of the outline beyond the left and right lane markings [m] (> 0 = protruding)."""
-    h = outline_half_width_m(length_m, width_m, yaw_rad)
+    return excursions_from_half_width_m(offset_left_m, outline_half_width_m(length_m, width_m, yaw_rad),
+                                        lane_width_m)
+
+
+def excursions_from_half_width_m(offset_left_m, half_width_m, lane_width_m):
+    """:func:`marking_excursions_m` from the outline's lateral half-extent ``h`` (the coupling computes
+    ``h`` once per step and reuses it for the conflicts' gaps)."""
     y = np.asarray(offset_left_m, dtype=float)
     half_lane = 0.5 * np.asarray(lane_width_m, dtype=float)
-    return y + h - half_lane, -(y - h) - half_lane
+    return y + half_width_m - half_lane, -(y - half_width_m) - half_lane
 
 
 def beyond_markings(lane_index, lane_count, lefthand: bool):
@@ -71,6 +77,27 @@ def beyond_markings(lane_index, lane_count, lefthand: bool):
     if lefthand:  # lane 0 is leftmost: low-index side = left
         return low_side, high_side
     return high_side, low_side
+
+
+#: what lies beyond a marking, by the codes of :func:`beyond_marking_codes`
+BEYOND = ("lane", "shoulder", "median")
+
+
+def beyond_marking_codes(lane_index, lane_count, lefthand: bool):
+    """:func:`beyond_markings` as codes into :data:`BEYOND` (0 lane, 1 shoulder, 2 median): integer
+    arrays, ten times cheaper than string arrays in the coupling's per-step path."""
+    idx = np.asarray(lane_index)
+    n = np.asarray(lane_count)
+    low_side = (idx == 0).astype(np.int8)            # 1 = shoulder beyond lane 0's outer marking
+    high_side = (idx == n - 1).astype(np.int8) * 2   # 2 = median beyond the highest lane's inner one
+    if lefthand:
+        return low_side, high_side
+    return high_side, low_side
+
+
+def beyond_name(beyond) -> str:
+    """A :func:`beyond_markings` string or a :func:`beyond_marking_codes` code as its name."""
+    return str(beyond) if isinstance(beyond, str) else BEYOND[int(beyond)]
 
 
 def adjacent_lane_index(lane_index, side: str, lefthand: bool):
@@ -196,7 +223,7 @@ class EventTracker:
             self._extend_peak(t_s, keys, exc[rows].astype(float).tolist(), "peak_excursion_m",
                               lambda j, rows=rows, side=side, beyond=beyond: {
                                   **info(rows[j]), "event_type": "protrusion", "side": side,
-                                  "beyond": str(beyond[rows[j]])})
+                                  "beyond": beyond_name(beyond[rows[j]])})
             active.update(keys)
             now.extend((i, side) for i in rows)
         self._close_missing(t_s, ("protrusion",), active)

@@ -28,15 +28,23 @@ step to t + dt is the model's offset at t + dt, computed with SUMO's speed at t 
 SUMO's FCD output writes the row of step t after the TraCI commands that follow that step (measured with
 SUMO 1.28), so FCD ``posLat`` at time t already shows the offset for t + dt.
 
-**Cost per vehicle-step in a zone** (measured, ``benchmarks/bench_coupling.py``): per vehicle one
-``getLanePosition`` (every vehicle on a zone edge), ``getSpeed``, ``getAngle`` and
-``setLateralLanePosition`` (interactive: also ``changeSublane`` and two ``getLaneChangeState``) through
-libsumo's compiled functions (~0.2 us each); everything else is vectorised over the vehicles (numpy), with
-Python work per vehicle only at zone entry/exit and for vehicles with an open event. Per-vehicle constants
-(vType data, body sample points) are cached at zone entry; the local-mean tables are rebuilt only when the
-storm's U10 or direction changes; exposure rows are summed by key in batches. Subscriptions were measured
-and not used: an edge context subscription costs ~0.66 us per vehicle for four variables, no less than the
-single calls, and would share TraCI's subscription state with the user's script.
+**Cost per vehicle-step in a zone** (measured, ``benchmarks/bench_coupling.py``, which prints it by part of
+the step from :class:`StepTimings`): per vehicle one ``getLanePosition`` (every vehicle on a zone edge),
+``getSpeed``, ``getAngle`` and ``setLateralLanePosition`` (interactive: also ``changeSublane`` and two
+``getLaneChangeState``: measured ~0.25 us a call, as cheap as a plain getter, so not a lane-change decision
+worth avoiding) through libsumo's compiled functions (~0.2 us each alone, ~0.3-0.4 us inside the loop: each
+looks the vehicle up by its id); the Fleet's compiled step (~2.5 us); the wind at the body points in one
+compiled pass (``FieldWind.body_point_speeds_mps``); the exposure keys and the zone search on edges across a
+zone's end compiled too (``_exposure_keys``, ``_locate_zones``); everything else vectorised over the
+vehicles (numpy), with Python work per vehicle only at zone entry/exit and for vehicles with an open event
+or a protrusion. Per-vehicle constants (vType data, body sample points) are cached at zone entry, each
+class's driver is checked for stability once per run (before the first step when the vTypes are known); the
+local-mean tables are rebuilt only when the storm's U10 or direction changes; exposure rows are summed by
+key in batches. The compiled paths give the numpy paths' results to the last bit (pinned by
+``tests/coupling/test_coupling_perf_invariants.py``). Subscriptions were measured and not used: an edge
+context subscription of four variables costs ~1.3 us per vehicle to read plus ~3.5 us per vehicle-step more
+in SUMO's own step (SUMO 1.28, the default scenario), against ~1 us for the lane lists and single calls, and
+would share TraCI's subscription state with the user's script.
 
 **What it leaves alone.** It does not subscribe to anything, nor change speed modes, routes or the user's
 settings. In ``mode="interactive"`` it clears laneChangeMode bits 8-9 of a vehicle while the vehicle is in
@@ -61,14 +69,17 @@ from __future__ import annotations
 
 import itertools
 import math
+import operator
 import time
 from dataclasses import dataclass
+from dataclasses import field as dataclass_field
 
 import numpy as np
+from numba import njit
 
 from ..seeds import derive_seed
-from .events import (LIFT_OFF_LTR, LIFT_OFF_WARNING_LTR, EventTracker, adjacent_lane_index, beyond_markings,
-                     lateral_ttc_s, marking_excursions_m, outline_half_width_m)
+from .events import (LIFT_OFF_LTR, LIFT_OFF_WARNING_LTR, EventTracker, beyond_marking_codes,
+                     excursions_from_half_width_m, lateral_ttc_s, outline_half_width_m)
 from .offset import (MODES, apply_lateral_offset, interactive_lane_change_mode, network_is_lefthand,
                      posLat_sign, relative_wind_angle_deg)
 from .scenario import CLASS_PARAM
@@ -112,10 +123,26 @@ _SLOT_FIELDS = {"cw": np.int64, "edge": np.int64, "lane": np.int64, "zone": np.i
 
 @dataclass
 class StepTimings:
+    """CPU time of the coupling's steps: in all, in the physics (wind sampling + Fleet.advance), and by part
+    (``parts``: traci_read, leave, enter, bookkeeping, exposure, events, wind, physics_core, traci_write;
+    what ``benchmarks/bench_coupling.py`` reports per zone vehicle-step)."""
+
     calls: int = 0
     zone_vehicle_steps: int = 0
     seconds: float = 0.0
     physics_seconds: float = 0.0
+    parts: dict = dataclass_field(default_factory=dict)
+    _last: float = 0.0
+
+    def start(self) -> float:
+        self._last = time.process_time()
+        return self._last
+
+    def lap(self, part: str) -> None:
+        """Add the CPU time since the last start or lap to ``parts[part]``."""
+        now = time.process_time()
+        self.parts[part] = self.parts.get(part, 0.0) + (now - self._last)
+        self._last = now
 
 
 class _Calls:
@@ -217,6 +244,7 @@ class CrosswindCoupling:
 
             fleet = Fleet()
         self.fleet = fleet
+        self._prepare_classes()
         self.events = EventTracker(run_id, mode, near_miss_gap_m)
         self.dt_s = float(traci_module.simulation.getDeltaT())
         # edges polled each step, as codes
@@ -229,6 +257,9 @@ class CrosswindCoupling:
         #: vehicle then comes with its lane's list instead of one getLaneIndex call per vehicle
         self._lanes = [(f"{e}_{k}", code, k) for code, e in enumerate(self._edges)
                        for k in range(int(self._lane_count[code]))]
+        self._lane_ids = [lane for lane, _, _ in self._lanes]
+        self._lane_edge_code = np.array([code for _, code, _ in self._lanes], dtype=np.int64)
+        self._lane_index = np.array([k for _, _, k in self._lanes], dtype=np.int64)
         #: the zone of each polled edge when the whole edge (its longest lane, + 1 m) lies in one zone, else
         #: -2 (the edge straddles a zone's end: its vehicles are located by chainage each step)
         self._edge_zone = np.full(len(self._edges), -2, dtype=np.int64)
@@ -240,6 +271,7 @@ class CrosswindCoupling:
                 self._edge_zone[code] = ends[0]
         self._zone_start = np.array([z.start_chainage_m for z in self.zone_map.zones])
         self._zone_end = np.array([z.end_chainage_m for z in self.zone_map.zones])
+        self._build_zone_search()
         # per-slot book-keeping, aligned with the Fleet's slots
         self._cap = 0
         self._s_points = None
@@ -259,6 +291,20 @@ class CrosswindCoupling:
         self._pending_rows = 0
         self.timings = StepTimings()
         self.offset_log: list[tuple[float, str, float]] | None = None
+
+    def _build_zone_search(self):
+        """ZoneMap.locate's per-carriageway sorted zone starts, ends and global indices, concatenated for
+        the compiled search of the vehicles on edges that straddle a zone's end (``_locate_zones``)."""
+        starts, ends, index, offsets, counts = [], [], [], [], []
+        for name in self.zone_map.cw_names:
+            idx = [i for i, z in enumerate(self.zone_map.zones) if z.carriageway == name]
+            offsets.append(len(index))
+            counts.append(len(idx))
+            starts += [self.zone_map.zones[i].start_chainage_m for i in idx]
+            ends += [self.zone_map.zones[i].end_chainage_m for i in idx]
+            index += idx
+        self._zsearch = (np.array(starts, dtype=float), np.array(ends, dtype=float), np.array(index, dtype=np.int64),
+                         np.array(offsets, dtype=np.int64), np.array(counts, dtype=np.int64))
 
     # ------------------------------------------------------------------ storage
     def _grow(self, need: int):
@@ -307,6 +353,22 @@ class CrosswindCoupling:
                     float(vt.getHeight(type_id)))
             self._vtype_cache[type_id] = info
         return info
+
+    def _prepare_classes(self):
+        """Load every class the run's vTypes name and check one drawn driver of each before the first step
+        (the check looks at everything but the sampling phase, so without spreads in the population one
+        check covers the class): otherwise the first vehicle of each class pays ~50 ms inside the loop. A
+        class or driver that fails is left to fail at its first entry, as it would without this."""
+        prepare = getattr(self.fleet, "prepare", None)
+        if prepare is None:  # an injected fleet without it
+            return
+        from ..errors import ConfigError
+
+        for cls in sorted(set(self.vtype_classes.values())):
+            try:
+                prepare([cls], [self._driver(cls, "")])
+            except ConfigError:
+                pass
 
     def _driver(self, vehicle_class: str, vehicle_id: str):
         """The vehicle's driver, drawn with the seed ``derive_seed(run_seed, vehicle_id)`` (GLOSSARY:
@@ -365,39 +427,43 @@ class CrosswindCoupling:
         storm's 10-minute means; the exposure bins and the events' labels need it for every vehicle each
         step, so it is a gather, not a wind-field call)."""
         slots = np.asarray(slots, dtype=np.int64)
-        epoch = int(t_s // MEAN_TABLE_REFRESH_S)
-        if epoch != self._mean_epoch:
-            # a wind source that names what its local mean depends on at a time (FieldWind: the storm's U10
-            # and direction) keeps the tables while that stays the same (a steady storm: never rebuilt)
-            key_of = getattr(self.wind, "local_mean_key", None)
-            key = key_of(epoch * MEAN_TABLE_REFRESH_S) if key_of is not None else epoch
-            self._mean_epoch = epoch
-            if key is not None and key == self._mean_key:
-                key = None
-            else:
-                self._mean_key = key
-        else:
-            key = None
-        if key is not None:
-            self._table_epoch = epoch
-            self._mean_off = np.full(len(self.zone_map.carriageways) * _MAX_CLASSES, -1, dtype=np.int64)
-            self._mean_concat = np.zeros(0)
+        self._refresh_mean_tables(t_s)
         code = self._s_cw[slots] * _MAX_CLASSES + self._s_cls[slots]
+        if (self._mean_off[code] < 0).any():
+            self._build_mean_tables(code)
         off = self._mean_off[code]
-        if (off < 0).any():
-            for c in np.unique(code[off < 0]).tolist():
-                cw, cls = divmod(c, _MAX_CLASSES)
-                n = int(self._ftab_len[cw])
-                height = self._class_height[cls] * WIND_HEIGHT_FRACTION
-                table = np.asarray(self.wind.local_mean_mps(np.full(n, cw), np.arange(n, dtype=float),
-                                                            np.full(n, height),
-                                                            self._table_epoch * MEAN_TABLE_REFRESH_S),
-                                   dtype=float)
-                self._mean_off[c] = self._mean_concat.size
-                self._mean_concat = np.concatenate([self._mean_concat, table])
-            off = self._mean_off[code]
         k = np.clip(self._s_chainage_m[slots].astype(np.int64), 0, self._ftab_len[self._s_cw[slots]] - 1)
         return self._mean_concat[off + k]
+
+    def _refresh_mean_tables(self, t_s):
+        """Drop the local-mean tables when a new ``MEAN_TABLE_REFRESH_S`` epoch changes what they depend on."""
+        epoch = int(t_s // MEAN_TABLE_REFRESH_S)
+        if epoch == self._mean_epoch:
+            return
+        # a wind source that names what its local mean depends on at a time (FieldWind: the storm's U10
+        # and direction) keeps the tables while that stays the same (a steady storm: never rebuilt)
+        key_of = getattr(self.wind, "local_mean_key", None)
+        key = key_of(epoch * MEAN_TABLE_REFRESH_S) if key_of is not None else epoch
+        self._mean_epoch = epoch
+        if key is not None and key == self._mean_key:
+            return
+        self._mean_key = key
+        self._table_epoch = epoch
+        self._mean_off = np.full(len(self.zone_map.carriageways) * _MAX_CLASSES, -1, dtype=np.int64)
+        self._mean_concat = np.zeros(0)
+
+    def _build_mean_tables(self, codes):
+        """The 1 m local-mean tables of the (carriageway, class) codes that have none yet."""
+        missing = np.asarray(codes, dtype=np.int64)
+        for c in np.unique(missing[self._mean_off[missing] < 0]).tolist():
+            cw, cls = divmod(c, _MAX_CLASSES)
+            n = int(self._ftab_len[cw])
+            height = self._class_height[cls] * WIND_HEIGHT_FRACTION
+            table = np.asarray(self.wind.local_mean_mps(np.full(n, cw), np.arange(n, dtype=float),
+                                                        np.full(n, height),
+                                                        self._table_epoch * MEAN_TABLE_REFRESH_S), dtype=float)
+            self._mean_off[c] = self._mean_concat.size
+            self._mean_concat = np.concatenate([self._mean_concat, table])
 
     def _feature_codes(self, cw_index, chainage_m) -> np.ndarray:
         cw = np.asarray(cw_index, dtype=np.int64)
@@ -418,35 +484,15 @@ class CrosswindCoupling:
     # ------------------------------------------------------------------ the step
     def step(self) -> None:
         """Advance the crosswind dynamics by one SUMO step; call after each ``simulationStep()``."""
-        t0 = time.process_time()
+        clock = self.timings
+        t0 = clock.start()
         c = self._calls
         t_s = float(self.traci.simulation.getTime())
         # 1. vehicles on the zones' edges: the only scan (never every vehicle of the network)
-        # (per lane: the lane index comes with the list; SUMO lists an edge's vehicles lane by lane, so the
-        # order is the edge lists')
-        ids: list[str] = []
-        codes: list[int] = []
-        lane_list: list[int] = []
-        ids_on_lane = c.ids_on_lane
-        for lane_id, code, k in self._lanes:
-            on = ids_on_lane(lane_id)
-            if on:
-                ids.extend(on)
-                m = len(on)
-                codes.extend([code] * m)
-                lane_list.extend([k] * m)
-        lanes = np.array(lane_list, dtype=np.int64)
-        pos = np.array(list(map(c.lane_pos, ids)), dtype=float)
-        codes_a = np.array(codes, dtype=np.int64)
-        chain = self._edge_start[codes_a] + pos
-        cwi = self._edge_cw[codes_a]
-        zone = self._edge_zone[codes_a]
-        straddle = np.flatnonzero(zone == -2)
-        if straddle.size:
-            zone[straddle] = self.zone_map.locate(cwi[straddle], chain[straddle])
-        inz = np.flatnonzero(zone >= 0)
+        ids, codes_a, lanes, pos, chain, cwi, zone, inz = self._poll_zone_edges()
         vids = ids if inz.size == len(ids) else [ids[i] for i in inz.tolist()]
         counting = t_s >= self.count_from_s
+        clock.lap("traci_read")
 
         # 2. vehicles that left their zone (or the network)
         here = set(vids)
@@ -455,35 +501,32 @@ class CrosswindCoupling:
             seen = set(ids)
             for v in gone:
                 self._leave(v, t_s, still_in_sim=v in seen or self._exists(v))
+        clock.lap("leave")
         n = len(vids)
         if n == 0:
             self._tick(t0, 0)
             return
         speed = np.array(list(map(c.speed, vids)), dtype=float)
         heading = np.array(list(map(c.angle, vids)), dtype=float)
+        clock.lap("traci_read")
         new = [k for k, v in enumerate(vids) if v not in self._slot_of]
         if new:
             kk = np.asarray(new, dtype=np.int64)
             self._enter([vids[k] for k in new], inz[kk], chain[inz[kk]], cwi[inz[kk]], zone[inz[kk]],
                         codes_a[inz[kk]], lanes[inz[kk]], speed[kk], heading[kk], t_s)
+        clock.lap("enter")
         slots = np.array(list(map(self._slot_of.__getitem__, vids)), dtype=np.int64)
 
         # 3. update the book-keeping: lane changes, distance travelled
         e_now, l_now, ch_now, cw_now = codes_a[inz], lanes[inz], chain[inz], cwi[inz]
-        changed = np.flatnonzero((self._s_edge[slots] == e_now) & (self._s_lane[slots] != l_now))
-        for k in changed.tolist():
-            self._lane_changed(int(slots[k]), int(l_now[k]))
-        dist = np.where(cw_now == self._s_cw[slots], ch_now - self._s_chainage_m[slots], 0.0)
-        dist[(dist < 0.0) | (dist > 1e3)] = 0.0
-        self._s_edge[slots] = e_now
-        self._s_lane[slots] = l_now
-        self._s_chainage_m[slots] = ch_now
-        self._s_zone[slots] = zone[inz]
-        self._s_speed_mps[slots] = speed
+        dist = self._update_slots(slots, e_now, l_now, ch_now, cw_now, zone[inz], speed)
+        clock.lap("bookkeeping")
         if counting:
             self._expose(slots, dist, np.zeros(n, np.int64), t_s)
+            clock.lap("exposure")
             # 4. events at time t (SUMO's positions and the offsets now in SUMO)
             self._events(t_s, vids, slots, ids, codes_a, lanes, pos)
+            clock.lap("events")
 
         # 5. advance the dynamics from t to t + dt
         tp = time.process_time()
@@ -492,17 +535,59 @@ class CrosswindCoupling:
         height = self._s_height_m[slots] * WIND_HEIGHT_FRACTION
         # sample only each class's own points (a car has 4 of the coach's 12); the other columns stay NaN
         # for the Fleet, which skips them
-        used = ~np.isnan(points)
-        row = np.nonzero(used)[0]
-        wind_speed = np.full(points.shape, np.nan)
-        wind_speed[used] = self.wind.speed_mps(cw_now[row], (ch_now[:, None] - points)[used], t_s, height[row])
+        wind_speed = self._body_point_speeds(cw_now, ch_now, points, t_s, height)
         wind_dir = self.wind.direction_deg(cw_now, ch_now, t_s)
         angle = np.deg2rad(relative_wind_angle_deg(wind_dir, heading))
+        clock.lap("wind")
         fleet.advance(slots, self.dt_s, speed, wind_speed, angle)
+        clock.lap("physics_core")
         self.timings.physics_seconds += time.process_time() - tp
 
         # 6. the new offsets, for t + dt
-        off = np.asarray(fleet.lateral_offset_m[slots], dtype=float)
+        self._apply_offsets(t_s, vids, slots)
+        clock.lap("traci_write")
+        self._tick(t0, n)
+
+    def _poll_zone_edges(self):
+        """The vehicles on the zone edges, their edge codes, lane indices, lane positions, chainages,
+        carriageways, zones (-1: on a zone edge but outside every zone) and the rows inside a zone.
+
+        Per lane: the lane index comes with the list; SUMO lists an edge's vehicles lane by lane, so the
+        order is the edge lists' (pinned by tests/coupling/test_coupling_hotpath.py)."""
+        c = self._calls
+        on_lanes = list(map(c.ids_on_lane, self._lane_ids))   # one C-level loop over the lanes
+        counts = np.fromiter(map(len, on_lanes), dtype=np.int64, count=len(on_lanes))
+        ids = list(itertools.chain.from_iterable(on_lanes))
+        lanes = np.repeat(self._lane_index, counts)
+        codes_a = np.repeat(self._lane_edge_code, counts)
+        pos = np.fromiter(map(c.lane_pos, ids), dtype=float, count=len(ids))
+        chain = self._edge_start[codes_a] + pos
+        cwi = self._edge_cw[codes_a]
+        zone = self._edge_zone[codes_a]
+        straddle = np.flatnonzero(zone == -2)
+        if straddle.size:  # edges across a zone's end: locate by chainage (compiled ZoneMap.locate)
+            _locate_zones(cwi, chain, straddle, *self._zsearch, zone)
+        return ids, codes_a, lanes, pos, chain, cwi, zone, np.flatnonzero(zone >= 0)
+
+    def _update_slots(self, slots, edge, lane, chain, cw, zone, speed) -> np.ndarray:
+        """Lane changes since the last step (re-referenced, see :meth:`_lane_changed`), then the slots'
+        edge, lane, chainage, zone and speed; returns the distance travelled since the last step [m] (0
+        across a carriageway change, a backwards step or a jump of more than 1 km)."""
+        changed = np.flatnonzero((self._s_edge[slots] == edge) & (self._s_lane[slots] != lane))
+        for k in changed.tolist():
+            self._lane_changed(int(slots[k]), int(lane[k]))
+        dist = np.where(cw == self._s_cw[slots], chain - self._s_chainage_m[slots], 0.0)
+        dist[(dist < 0.0) | (dist > 1e3)] = 0.0
+        self._s_edge[slots] = edge
+        self._s_lane[slots] = lane
+        self._s_chainage_m[slots] = chain
+        self._s_zone[slots] = zone
+        self._s_speed_mps[slots] = speed
+        return dist
+
+    def _apply_offsets(self, t_s, vids, slots):
+        """The Fleet's new offsets (for t + dt) into the book-keeping and into SUMO."""
+        off = np.asarray(self.fleet.lateral_offset_m[slots], dtype=float)
         self._s_prev_offset_m[slots] = self._s_offset_m[slots]
         self._s_offset_m[slots] = off
         if self.mode == "interactive":
@@ -521,7 +606,18 @@ class CrosswindCoupling:
         if self.offset_log is not None:
             t_next = t_s + self.dt_s
             self.offset_log.extend((t_next, v, o) for v, o in zip(vids, off.tolist()))
-        self._tick(t0, n)
+
+    def _body_point_speeds(self, cw, chain, points, t_s, height) -> np.ndarray:
+        """Wind speed (n, P) at the body sample points ``chain - points`` (NaN past a class's points): one
+        compiled pass when the wind source offers it (FieldWind), else its ``speed_mps`` at the used points."""
+        fast = getattr(self.wind, "body_point_speeds_mps", None)
+        if fast is not None:
+            return fast(cw, chain, points, t_s, height)
+        used = ~np.isnan(points)
+        row = np.nonzero(used)[0]
+        wind_speed = np.full(points.shape, np.nan)
+        wind_speed[used] = self.wind.speed_mps(cw[row], (chain[:, None] - points)[used], t_s, height[row])
+        return wind_speed
 
     def _sumo_wants_lane_change(self, vids) -> np.ndarray:
         """Whether SUMO's lane-change model (without TraCI's influence) wants and may change lanes now
@@ -529,9 +625,9 @@ class CrosswindCoupling:
         state = self._calls.lane_change_state
         n = len(vids)
         out = np.zeros(n, dtype=bool)
+        first = operator.itemgetter(0)   # SUMO's state without TraCI's influence
         for direction in (1, -1):
-            st = np.fromiter((r[0] for r in map(state, vids, itertools.repeat(direction, n))), dtype=np.int64,
-                             count=n)
+            st = np.fromiter(map(first, map(state, vids, itertools.repeat(direction, n))), dtype=np.int64, count=n)
             out |= ((st & _LCA_WANTS) != 0) & ((st & _LCA_REASONS) != 0) & ((st & _LCA_BLOCKED) == 0)
         return out
 
@@ -553,7 +649,9 @@ class CrosswindCoupling:
         info = [self._vtype(veh.getTypeID(v)) for v in vids]
         classes = [self._class_names[i[0]] for i in info]
         height = np.array([i[3] for i in info]) * WIND_HEIGHT_FRACTION
-        mean = np.asarray(self.wind.local_mean_mps(cwi, chain, height, t_s), dtype=float)
+        # (a wind source may offer a compiled path for a few positions: FieldWind's costs ~12 us, not ~50)
+        local_mean = getattr(self.wind, "local_mean_at_mps", None) or self.wind.local_mean_mps
+        mean = np.asarray(local_mean(cwi, chain, height, t_s), dtype=float)
         wdir = np.asarray(self.wind.direction_deg(cwi, chain, t_s), dtype=float)
         trim_angle = np.deg2rad(relative_wind_angle_deg(wdir, heading))
         drivers = [self._driver(cl, v) for cl, v in zip(classes, vids)]
@@ -651,26 +749,29 @@ class CrosswindCoupling:
 
     def _expose(self, slots, dist_m, passages, t_s):
         """Add vehicle distance [m] and passages of the given slots to the exposure table."""
-        slots = np.asarray(slots, dtype=np.int64)
-        dist_m = np.asarray(dist_m, dtype=float)
-        passages = np.asarray(passages, dtype=np.int64)
-        keep = (dist_m > 0.0) | (passages > 0)
-        if not keep.any():
-            return
-        slots, dist_m, passages = slots[keep], dist_m[keep], passages[keep]
-        cw = self._s_cw[slots]
-        ch = self._s_chainage_m[slots]
-        mean = self._local_mean_slots(slots, t_s)
+        slots = np.ascontiguousarray(slots, dtype=np.int64)
+        dist_m = np.ascontiguousarray(dist_m, dtype=float)
+        passages = np.ascontiguousarray(passages, dtype=np.int64)
+        self._refresh_mean_tables(t_s)
         anem = float(self.anemometer(t_s)) if self.anemometer is not None else float("nan")
-        anem_bin = -1 if math.isnan(anem) else int(self._bin_index(anem))
-        fcode = self._feature_codes(cw, ch)
+        anem_key = 0 if math.isnan(anem) else int(self._bin_index(anem)) + 1
         nz, nf = max(1, len(self.zone_map.zones)), len(self._feature_names)
-        key = ((self._s_cls[slots] * nz + self._s_zone[slots]) * nf + fcode) * 1000 + \
-            np.clip(self._bin_index(mean), 0, 999)
+        keys = np.empty(slots.size, np.int64)
+        dist = np.empty(slots.size)
+        count = np.empty(slots.size, np.int64)
+        args = (slots, dist_m, passages, self._s_cw, self._s_cls, self._s_zone, self._s_chainage_m, self._mean_off,
+                self._mean_concat, self._ftab, self._ftab_off, self._ftab_len, nz, nf, anem_key, keys, dist, count)
+        m = _exposure_keys(*args)
+        if m < 0:  # a (carriageway, class) without its local-mean table yet: build it, then again
+            self._build_mean_tables(self._s_cw[slots] * _MAX_CLASSES + self._s_cls[slots])
+            args = args[:8] + (self._mean_concat,) + args[9:]
+            m = _exposure_keys(*args)
+        if m == 0:
+            return
         # collected, and summed by key every EXPOSURE_FLUSH_ROWS rows (one sort per many steps instead of
         # a sort and a Python loop over the keys every step)
-        self._pending_exposure.append((key * _ANEM_KEYS + (anem_bin + 1), dist_m, passages))
-        self._pending_rows += key.size
+        self._pending_exposure.append((keys[:m], dist[:m], count[:m]))
+        self._pending_rows += m
         if self._pending_rows >= EXPOSURE_FLUSH_ROWS:
             self._flush_exposure()
 
@@ -717,18 +818,18 @@ class CrosswindCoupling:
         fleet = self.fleet
         y = self._s_offset_m[slots]
         yaw = np.asarray(fleet.yaw_angle_rad[slots], dtype=float)
-        length, width = self._s_length_m[slots], self._s_width_m[slots]
         edge = self._s_edge[slots]
-        lane_w = self._lane_width[edge]
-        lane_idx = self._s_lane[slots]
-        exc_l, exc_r = marking_excursions_m(y, yaw, length, width, lane_w)
+        half_width = outline_half_width_m(self._s_length_m[slots], self._s_width_m[slots], yaw)
+        exc_l, exc_r = excursions_from_half_width_m(y, half_width, self._lane_width[edge])
         ltr = np.asarray(fleet.load_transfer_ratio[slots], dtype=float)
         slip = getattr(fleet, "sideslip", None)
         slip = np.zeros(slots.size, bool) if slip is None else np.asarray(slip[slots], dtype=bool)
-        flagged = (exc_l > 0) | (exc_r > 0) | (ltr >= LIFT_OFF_WARNING_LTR) | slip
+        warn = ltr >= LIFT_OFF_WARNING_LTR
+        flagged = (exc_l > 0) | (exc_r > 0) | warn | slip
         if not flagged.any() and self.events.open_count() == 0:
             return
         anem_cache = []
+        local_gust = getattr(self.wind, "local_gust_at_mps", None) or self.wind.local_gust_mps
 
         def info(k: int) -> dict:
             """The description of vehicle row k's event (only for events that open now)."""
@@ -742,45 +843,54 @@ class CrosswindCoupling:
                         direction=zone.carriageway, zone=zone.name,
                         feature_kind=self._feature_names[int(self._feature_codes([cw], [ch])[0])], chainage_m=ch,
                         local_mean_mps=float(self._local_mean_slots([s], t_s)[0]),
-                        local_gust_mps=float(self.wind.local_gust_mps(np.array([cw]), np.array([ch]),
-                                                                      np.array([hh]), t_s)[0]),
+                        local_gust_mps=float(local_gust(np.array([cw]), np.array([ch]), np.array([hh]), t_s)[0]),
                         anemometer_mean_mps=anem_cache[0])
 
-        bl, br = beyond_markings(lane_idx, self._lane_count[edge], self.lefthand)
+        bl, br = beyond_marking_codes(self._s_lane[slots], self._lane_count[edge], self.lefthand)
         ev = self.events
         now = ev.update_protrusions(t_s, exc_l, exc_r, bl, br, vids, info)
         ev.update_flags(t_s, "lift_off", ltr >= LIFT_OFF_LTR, ltr, vids, info, "peak_ltr")
-        ev.update_flags(t_s, "lift_off_warning", ltr >= LIFT_OFF_WARNING_LTR, ltr, vids, info, "peak_ltr")
+        ev.update_flags(t_s, "lift_off_warning", warn, ltr, vids, info, "peak_ltr")
         ev.update_flags(t_s, "sideslip", slip, ltr, vids, info, "peak_ltr")
-        ev.update_conflicts(t_s, self._conflict_pairs(now, bl, br, slots, yaw, exc_l, exc_r, all_ids, all_codes,
-                                                      all_lanes, all_pos), vids, info)
+        ev.update_conflicts(t_s, self._conflict_pairs(now, bl, br, slots, yaw, half_width, exc_l, exc_r, all_ids,
+                                                      all_codes, all_lanes, all_pos), vids, info)
 
-    def _conflict_pairs(self, now, bl, br, slots, yaw, exc_l, exc_r, all_ids, all_codes, all_lanes, all_pos):
+    def _conflict_pairs(self, now, bl, br, slots, yaw, half_width, exc_l, exc_r, all_ids, all_codes, all_lanes,
+                        all_pos):
         """(row, side, other, lateral gap, lateral TTC, excursion) for each protrusion into an adjacent lane
-        with a vehicle there that overlaps it longitudinally."""
+        with a vehicle there that overlaps it longitudinally (``half_width``: each row's outline half-extent,
+        :func:`outline_half_width_m` of its yaw)."""
         pairs = []
-        into_lane = [(k, side) for k, side in now if (bl[k] if side == "left" else br[k]) == "lane"]
+        into_lane = [(k, side) for k, side in now if (bl[k] if side == "left" else br[k]) == 0]
         if not into_lane:
             return pairs
         veh = self.traci.vehicle
-        # the vehicles of each (edge, lane), by sorting once
+        # the vehicles of each (edge, lane), by sorting once; the candidates' ranges of every protrusion in
+        # two vectorised searches
         lane_key = all_codes * 64 + all_lanes
         order = np.argsort(lane_key, kind="stable")
         sorted_key = lane_key[order]
-        for k, side in into_lane:
+        rows = np.array([k for k, _ in into_lane], dtype=np.int64)
+        step_left = -1 if self.lefthand else 1   # adjacent_lane_index, for plain ints
+        adj = self._s_lane[slots[rows]] + np.array([step_left if side == "left" else -step_left
+                                                    for _, side in into_lane], dtype=np.int64)
+        q = self._s_edge[slots[rows]] * 64 + adj
+        lo = np.searchsorted(sorted_key, q, "left").tolist()
+        hi = np.searchsorted(sorted_key, q, "right").tolist()
+        # row of each slot in this step (zone vehicles' outline half-extents are in half_width)
+        row_of = np.full(self._cap, -1, dtype=np.int64)
+        row_of[slots] = np.arange(slots.size)
+        for (k, side), a, b in zip(into_lane, lo, hi):
+            if a == b:
+                continue
             s = int(slots[k])
             e = self._s_edge[s]
-            adj = int(adjacent_lane_index(self._s_lane[s], side, self.lefthand))
-            q = int(e) * 64 + adj
-            cands = order[np.searchsorted(sorted_key, q, "left"):np.searchsorted(sorted_key, q, "right")]
-            if cands.size == 0:
-                continue
             ego_pos = self._s_chainage_m[s] - self._edge_start[e]
             length = self._s_length_m[s]
-            h_e = float(outline_half_width_m(length, self._s_width_m[s], yaw[k]))
+            h_e = float(half_width[k])
             v_e = (self._s_offset_m[s] - self._s_prev_offset_m[s]) / self.dt_s
             d = float(self._lane_width[e])
-            for j in cands.tolist():
+            for j in order[a:b].tolist():
                 other = all_ids[j]
                 so = self._slot_of.get(other)
                 if so is not None:
@@ -792,12 +902,14 @@ class CrosswindCoupling:
                     continue
                 if so is not None:
                     y_o = float(self._s_offset_m[so])
-                    yaw_o = float(self.fleet.yaw_angle_rad[so])
                     v_o = (y_o - float(self._s_prev_offset_m[so])) / self.dt_s
+                    ko = int(row_of[so])
+                    h_o = float(half_width[ko]) if ko >= 0 else float(
+                        outline_half_width_m(o_len, o_wid, float(self.fleet.yaw_angle_rad[so])))
                 else:
                     y_o = self._sign * float(veh.getLateralLanePosition(other))
-                    yaw_o, v_o = 0.0, 0.0
-                h_o = float(outline_half_width_m(o_len, o_wid, yaw_o))
+                    v_o = 0.0
+                    h_o = float(outline_half_width_m(o_len, o_wid, 0.0))
                 y_e = float(self._s_offset_m[s])
                 if side == "left":
                     gap, closing, exc = (d + y_o - h_o) - (y_e + h_e), v_e - v_o, float(exc_l[k])
@@ -814,3 +926,51 @@ class CrosswindCoupling:
         except Exception:
             t_s = None
         self.events.close_all(t_s)
+
+
+@njit(cache=True)
+def _exposure_keys(slots, dist_m, passages, s_cw, s_cls, s_zone, s_chainage, mean_off, mean_concat, ftab,
+                   ftab_off, ftab_len, n_zones, n_features, anem_key, keys, dist_out, pass_out):
+    """The exposure rows of one call in one compiled pass: rows with distance or passages, each keyed
+    ((class x zones + zone) x features + feature) x 1000 + local-mean bin, x _ANEM_KEYS + anemometer key.
+    The feature and the local mean come from the 1 m tables at the chainage's metre (as
+    ``_feature_codes`` / ``_local_mean_slots``), the bin is floor(mean / WIND_BIN_WIDTH_MPS) in [0, 999].
+    Returns the number of rows written, or -1 if a (carriageway, class) has no local-mean table yet."""
+    m = 0
+    for r in range(slots.shape[0]):
+        if not (dist_m[r] > 0.0 or passages[r] > 0):
+            continue
+        s = slots[r]
+        cw = s_cw[s]
+        off = mean_off[cw * _MAX_CLASSES + s_cls[s]]
+        if off < 0:
+            return -1
+        k = min(max(int(s_chainage[s]), 0), ftab_len[cw] - 1)
+        b = int(math.floor(mean_concat[off + k] / WIND_BIN_WIDTH_MPS))
+        b = min(max(b, 0), 999)
+        key = ((s_cls[s] * n_zones + s_zone[s]) * n_features + ftab[ftab_off[cw] + k]) * 1000 + b
+        keys[m] = key * _ANEM_KEYS + anem_key
+        dist_out[m] = dist_m[r]
+        pass_out[m] = passages[r]
+        m += 1
+    return m
+
+
+@njit(cache=True)
+def _locate_zones(cw, chain, rows, starts, ends, index, offsets, counts, out):
+    """``out[r]`` = ZoneMap.locate(cw[r], chain[r]) for the given rows (-1 outside every zone): the last zone
+    of the carriageway starting at or before the chainage (``searchsorted(..., side="right") - 1``), if the
+    chainage is not past its end. Same comparisons as ZoneMap.locate, without its per-call numpy work."""
+    for r in rows:
+        a = offsets[cw[r]]
+        x = chain[r]
+        lo = 0
+        hi = counts[cw[r]]
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if starts[a + mid] <= x:
+                lo = mid + 1
+            else:
+                hi = mid
+        k = lo - 1
+        out[r] = index[a + k] if k >= 0 and x <= ends[a + k] else -1

@@ -135,6 +135,26 @@ class FieldWind:
                                              else h[rows])
         return out
 
+    def body_point_speeds_mps(self, cw_index, chainage_m, points_behind_m, t_s, height_m):
+        """Wind speed at every body sample point of N vehicles (:meth:`speed_mps` at ``chainage_m[:, None]
+        - points_behind_m``, NaN where a point is NaN) in one compiled pass over both carriageways (the
+        coupling's hot path: no grouping, no masks, no temporaries)."""
+        return self.field.body_point_speeds_mps(cw_index, chainage_m, points_behind_m,
+                                                float(t_s) - self.time_offset_s, height_m)
+
+    def local_mean_at_mps(self, cw_index, chainage_m, height_m, t_s=0.0):
+        """:meth:`local_mean_mps` for a few positions (zone entries) in one compiled pass (same values but
+        for log's last ulp; the numpy path costs ~50 us a call whatever the size)."""
+        from ..wind.field import KIND_MEAN
+
+        return self.field.point_values_mps(KIND_MEAN, cw_index, chainage_m, height_m, float(t_s) - self.time_offset_s)
+
+    def local_gust_at_mps(self, cw_index, chainage_m, height_m, t_s=0.0):
+        """:meth:`local_gust_mps` for a few positions (events that open), like :meth:`local_mean_at_mps`."""
+        from ..wind.field import KIND_GUST
+
+        return self.field.point_values_mps(KIND_GUST, cw_index, chainage_m, height_m, float(t_s) - self.time_offset_s)
+
     def direction_deg(self, cw_index, chainage_m, t_s):
         return np.full(np.shape(chainage_m), float(self.field.direction_from_deg(float(t_s) - self.time_offset_s)))
 

@@ -142,6 +142,10 @@ class Fleet:
         self._pts = np.zeros((0, MAX_POINTS))
         self._ratio = np.zeros((0, 2, MAX_RATIO_POINTS))    # per class: speeds [m/s], overall ratio 1/n
         self._ratio_len = np.zeros(0, np.int64)
+        #: (class, DriverParams.key()) pairs that passed check_driver
+        self._checked_drivers: set[tuple] = set()
+        #: class code -> its body sample points (``_class_points``)
+        self._points_by_class: dict[int, np.ndarray] = {}
         self._allocate(max(1, int(capacity)))
 
     # ---------------------------------------------------------------- storage
@@ -273,12 +277,17 @@ class Fleet:
         class's own number of points are NaN (their wind values are ignored)."""
         slots = np.asarray(slots, np.int64)
         out = np.full((slots.size, self.sample_points), np.nan)
-        for c, vc in enumerate(self._classes):
-            rows = np.flatnonzero(self.cls[slots] == c)
-            if rows.size:
-                x = vc.body_sample_points_m()
-                out[rows, : x.size] = x
+        cl = self.cls[slots]
+        for c in np.unique(cl).tolist():   # only the classes present (a zone entry: one or two)
+            x = self._class_points(c)
+            out[np.flatnonzero(cl == c), : x.size] = x
         return out
+
+    def _class_points(self, c: int) -> np.ndarray:
+        """``body_sample_points_m()`` of class code ``c``, computed once (a pure function of the class)."""
+        if c not in self._points_by_class:
+            self._points_by_class[c] = np.asarray(self._classes[c].body_sample_points_m(), dtype=float)
+        return self._points_by_class[c]
 
     # ---------------------------------------------------------------- add / remove
     def add(self, class_names, speed_mps, x_m=0.0, driver=True, trim_wind_speed_mps=0.0,
@@ -303,16 +312,12 @@ class Fleet:
         tw = _as_array("trim_wind_speed_mps", trim_wind_speed_mps, n, minimum=0.0)
         ta = _as_array("trim_wind_angle_rad", trim_wind_angle_rad, n)
         mu = _as_array("friction_scale", friction_scale, n, minimum=0.05)
-        if np.any(mu > 1.5):
+        if (mu > 1.5).any():
             raise ConfigError("friction_scale", float(mu.max()), "a number in [0.05, 1.5]")
         cids = np.array([self._class_id(nm) for nm in names], np.int64)
         drivers = _driver_list(driver, n, names)
         if check_stability:
-            seen = set()
-            for nm, d in zip(names, drivers):
-                if d is not None and (nm, d.key()) not in seen:
-                    check_driver(nm, d)
-                    seen.add((nm, d.key()))
+            self._check_drivers(names, drivers)
         free = np.flatnonzero(~self.active)
         if free.size < n:
             self._grow(self.capacity + n - free.size)
@@ -347,19 +352,36 @@ class Fleet:
         low = speed < LOW_SPEED_KMH / 3.6
         self.status[slots[low]] = K.LOW_SPEED
         trim = (tw > 0) & (self.driver_on[slots] == 1) & ~low
-        if np.any(trim):
+        if trim.any():
             ts = slots[trim]
             ok = np.zeros(ts.size, np.bool_)
             K.trim_kernel(ts, speed[trim], tw[trim], np.cos(ta[trim]), np.sin(ta[trim]),
                           self._n_ratio(ts, speed[trim]), self.state, self.mem, self.f_hold, self.cls,
                           self._cp, self._tp, self._aero, self._pts, self.gain, self.t_trim, self.mu, ok)
-            if not np.all(ok):
+            if not ok.all():
                 bad = ts[~ok]
                 self.active[slots] = False
                 raise ConfigError("trim_wind_speed_mps", float(tw[trim][~ok][0]),
                                   f"a wind the vehicle can hold trimmed (no steady state found for class "
                                   f"{self.class_name(bad[:1])[0]})")
         return slots
+
+    def _check_drivers(self, names, drivers) -> None:
+        """``check_driver`` once per (class, driver without its phase) over the Fleet's life: the check is
+        a pure function of the two (``DriverParams.key``), and a coupled run adds vehicles in small batches
+        all day long, so re-checking per call cost ~0.1 ms per entry for nothing."""
+        for nm, d in zip(names, drivers):
+            if d is not None and (nm, d.key()) not in self._checked_drivers:
+                check_driver(nm, d)
+                self._checked_drivers.add((nm, d.key()))
+
+    def prepare(self, class_names, driver=True) -> None:
+        """Load the classes' tables and check their drivers now (what the first ``add`` of each would do),
+        so that a caller can pay for it before a timed loop. Raises what ``add`` would raise."""
+        names = [class_names] if isinstance(class_names, str) else list(class_names)
+        for nm in names:
+            self._class_id(nm)
+        self._check_drivers(names, _driver_list(driver, len(names), names))
 
     def set_external_load(self, slots, side_force_n=0.0, yaw_moment_nm=0.0) -> None:
         """Hold an external lateral force at the c.g. [N, positive left] and yaw moment [N m, positive
@@ -383,10 +405,9 @@ class Fleet:
     def _n_ratio(self, slots, speed):
         out = np.empty(len(slots))
         cl = self.cls[slots]
-        for c, vc in enumerate(self._classes):
+        for c in np.unique(cl).tolist():   # only the classes present
             rows = cl == c
-            if np.any(rows):
-                out[rows] = vc.steering.n_at(np.asarray(speed)[rows])
+            out[rows] = self._classes[c].steering.n_at(np.asarray(speed)[rows])
         return out
 
     def advance(self, slots, duration_s, speed_mps, wind_speed_mps, wind_angle_rad) -> None:
@@ -470,14 +491,18 @@ class Fleet:
 
 
 def _as_array(name, value, n, minimum=None):
+    """``value`` as a new float array of shape (n,) (a scalar is broadcast), checked finite and >= minimum.
+    (Array methods rather than np.all / np.any: this runs for every zone entry of a coupled run.)"""
     arr = np.asarray(value, dtype=float)
-    try:
-        arr = np.broadcast_to(arr, (n,)).astype(float)
-    except ValueError:
-        raise ConfigError(name, f"array of shape {np.shape(value)}", f"a scalar or shape ({n},)") from None
-    if not np.all(np.isfinite(arr)):
+    if arr.shape != (n,):
+        try:
+            arr = np.broadcast_to(arr, (n,))
+        except ValueError:
+            raise ConfigError(name, f"array of shape {np.shape(value)}", f"a scalar or shape ({n},)") from None
+    arr = arr.astype(float)
+    if not np.isfinite(arr).all():
         raise ConfigError(name, float(arr[~np.isfinite(arr)][0]), "finite numbers")
-    if minimum is not None and np.any(arr < minimum):
+    if minimum is not None and (arr < minimum).any():
         raise ConfigError(name, float(arr[arr < minimum][0]), f"numbers >= {minimum}")
     return arr
 

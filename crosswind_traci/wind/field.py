@@ -17,11 +17,17 @@
 
 Per call the cost is a handful of table gathers over the (N, P) sample points (no loop over vehicles):
 all feature factors, road heights, stations and headings are tabulated once per carriageway on a 0.25 m
-chainage grid and interpolated linearly.
+chainage grid and interpolated linearly. The coupling's hot path, :meth:`WindField.body_point_speeds_mps`,
+evaluates the same formula in one compiled pass over every sample point of every carriageway (the numpy
+path builds ~30 temporaries of the 9 interpolated columns per call: ~1.4 us per vehicle-step against
+~0.1 us compiled; the two agree to the last bit but for libm's log, <= 1 ulp).
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 
 from ..errors import ConfigError
 from .modifiers import SHELTER_KINDS, TUNNEL_KINDS, MULTIPLYING_KINDS, feature_factor
@@ -52,6 +58,9 @@ TABLE_STEP_M = 0.25
 #: largest gap [m] between a tunnel's end (entrance + length) and the next exit portal that is closed
 #: (calm): junction-internal lanes between a tunnel edge and the next edge are that short
 TUNNEL_GAP_TOLERANCE_M = 5.0
+
+#: what the compiled sampler ``_body_point_speeds`` evaluates
+KIND_SPEED, KIND_MEAN, KIND_GUST = 0, 1, 2
 
 # columns of the per-carriageway table
 _STATION, _ROAD_HEIGHT, _TUNNEL, _BARRIER, _BARRIER_HEIGHT, _CUTTING, _MULTIPLY, _COS_H, _SIN_H = range(9)
@@ -164,6 +173,12 @@ class WindField:
 
         # ---- per-carriageway tables
         self._tables = {cw.name: self._build_table(cw) for cw in site.carriageways}
+        #: the same tables stacked in the site's carriageway order, for the compiled sampler
+        self._stack = np.ascontiguousarray(np.concatenate([self._tables[cw.name] for cw in site.carriageways]))
+        sizes = np.array([self._tables[cw.name].shape[0] for cw in site.carriageways], dtype=np.int64)
+        self._stack_off = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+        self._stack_len = sizes
+        self._time_rows: tuple[int, np.ndarray, np.ndarray] | None = None
 
     @classmethod
     def from_anemometer_record(cls, site, record, anemometer: str, **kwargs) -> "WindField":
@@ -317,6 +332,64 @@ class WindField:
         g = self._turbulence(rows[..., _STATION], t_s)
         return np.maximum(factor * (u10 * profile + self.sigma_per_u10 * u10 * g), 0.0)
 
+    def body_point_speeds_mps(self, cw_index, chainage_m, points_behind_m, t_s, height_m):
+        """:meth:`speed_mps` at every body sample point of N vehicles in one compiled pass (the coupling's
+        hot path; same formula, same operation order).
+
+        cw_index (N,): carriageway of each vehicle (index into ``site.carriageways``); chainage_m (N,):
+        its front bumper; points_behind_m (N, P): distances of its sample points behind the bumper (NaN:
+        no point; the result is NaN there); t_s: scalar time; height_m (N,): height above the road.
+        Returns (N, P) [m/s]."""
+        t = float(t_s)
+        points = np.ascontiguousarray(points_behind_m, dtype=float)
+        out = np.empty(points.shape)
+        d = np.radians(self.storm.direction_at(t))
+        row0, row1, wt = self._turbulence_rows(t)
+        _body_point_speeds(np.ascontiguousarray(cw_index, dtype=np.int64),
+                           np.ascontiguousarray(chainage_m, dtype=float), points,
+                           np.ascontiguousarray(height_m, dtype=float), self._stack, self._stack_off,
+                           self._stack_len, self._k_r, self._z_min_m, self.roughness_length_m,
+                           float(np.sin(d)), float(np.cos(d)), float(self.storm.u10_at(t)),
+                           float(self.sigma_per_u10), row0, row1, wt, float(self.station_origin_m),
+                           float(self.spacing_m), self.turbulent, out, KIND_SPEED, 0.0)
+        return out
+
+    def point_values_mps(self, kind: int, cw_index, chainage_m, height_m, t_s=0.0,
+                         averaging_s=GUST_AVERAGING_S) -> np.ndarray:
+        """:meth:`local_mean_mps` (``kind`` = KIND_MEAN) or :meth:`expected_gust_mps` (KIND_GUST) at N
+        positions of the carriageways ``cw_index`` (indices into ``site.carriageways``) in one compiled
+        pass: for the coupling's few positions per step (zone entries, events that open), where the numpy
+        path's fixed cost (~50 us a call) is all there is. Same values to the last bit but for log's ulp."""
+        t = float(t_s)
+        chain = np.ascontiguousarray(chainage_m, dtype=float).reshape(-1)
+        out = np.empty((chain.size, 1))
+        d = np.radians(self.storm.direction_at(t))
+        peak = float(wieringa_peak_term(averaging_s)) if kind == KIND_GUST else 0.0
+        z = np.zeros(2)
+        # a writeable copy of the heights (a read-only broadcast would compile a second signature)
+        height = np.array(np.broadcast_to(np.asarray(height_m, dtype=float), chain.shape))
+        _body_point_speeds(np.ascontiguousarray(cw_index, dtype=np.int64).reshape(-1), chain,
+                           np.zeros((chain.size, 1)), height,
+                           self._stack, self._stack_off, self._stack_len, self._k_r, self._z_min_m,
+                           self.roughness_length_m, float(np.sin(d)), float(np.cos(d)),
+                           float(self.storm.u10_at(t)), float(self.sigma_per_u10), z, z, 0.0,
+                           float(self.station_origin_m), float(self.spacing_m), False, out, kind, peak)
+        return out[:, 0]
+
+    def _turbulence_rows(self, t_s: float):
+        """The two time rows of the turbulence grid around ``t_s`` (as float64: float16 converts exactly)
+        and the time weight, as :meth:`_turbulence` computes them; kept while the step stays the same."""
+        if not self.turbulent:
+            z = np.zeros(2)
+            return z, z, 0.0
+        n_t = self._field.shape[0]
+        tau = np.mod(np.asarray(t_s, float) / self.dt_s, n_t)
+        j = int(np.floor(tau))
+        wt = float(tau - j)
+        if self._time_rows is None or self._time_rows[0] != j:
+            self._time_rows = (j, self._field[j].astype(np.float64), self._field[(j + 1) % n_t].astype(np.float64))
+        return self._time_rows[1], self._time_rows[2], wt
+
     def expected_gust_mps(self, carriageway, chainage_m, height_m=1.5, t_s=0.0, averaging_s=GUST_AVERAGING_S):
         """Expected gust [m/s] (GLOSSARY: highest 3-s average in 10 min) at chainages and heights:
         local mean x Wieringa's gust factor of the local turbulence intensity Iu = sigma_u / mean, i.e.
@@ -413,3 +486,84 @@ class WindField:
     def memory_bytes(self) -> int:
         """Memory of the stored turbulence field [bytes]."""
         return int(self._field.nbytes)
+
+
+def _body_point_speeds(cw, chain, points, height, table, t_off, t_len, k_r, z_min, z0, sin_d, cos_d, u10,
+                       sigma_per_u10, row0, row1, wt, origin, spacing, turbulent, out, kind, peak_term):
+    """Compiled :meth:`WindField.speed_mps` (``kind`` KIND_SPEED), :meth:`WindField.local_mean_mps`
+    (KIND_MEAN) or :meth:`WindField.expected_gust_mps` (KIND_GUST, ``peak_term`` = Wieringa's) at chainage
+    ``chain[r] - points[r, k]`` of carriageway ``cw[r]``, height ``height[r]``, into ``out`` (NaN where a
+    point is NaN). Two compiled passes around numpy's log (numba's libm log differs from numpy's in the
+    last ulp for ~2e-4 of the arguments; with numpy's the results are the numpy path's to the last bit:
+    same operations, same order, no fastmath)."""
+    log_arg = np.empty(points.shape)
+    factor = np.empty(points.shape)
+    g = np.empty(points.shape)
+    _wind_terms(cw, chain, points, height, table, t_off, t_len, z_min, z0, sin_d, cos_d, row0, row1, wt, origin,
+                spacing, turbulent and kind == KIND_SPEED, log_arg, factor, g)
+    np.log(log_arg, out=log_arg)
+    _wind_combine(points, log_arg, factor, g, k_r, u10, sigma_per_u10, kind, peak_term, out)
+
+
+@njit(cache=True)
+def _wind_terms(cw, chain, points, height, table, t_off, t_len, z_min, z0, sin_d, cos_d, row0, row1, wt,
+                origin, spacing, turbulent, log_arg, factor, g):
+    """Per sample point, the interpolated table rows turned into the profile's log argument
+    max(h(x) + z, z_min) / z0, the feature factor T [1 + (F - 1) w] and the turbulence g (0 if not
+    ``turbulent``), as WindField._lookup / _profile / _factor / _turbulence compute them."""
+    n_x = row0.shape[0]
+    for r in range(points.shape[0]):
+        base = t_off[cw[r]]
+        hi = t_len[cw[r]] - 1.000001
+        z = height[r]
+        for k in range(points.shape[1]):
+            p = points[r, k]
+            if p != p:  # NaN: not one of this vehicle's points
+                log_arg[r, k] = 1.0
+                factor[r, k] = 0.0
+                g[r, k] = 0.0
+                continue
+            s = (chain[r] - p) / TABLE_STEP_M
+            s = min(max(s, 0.0), hi)
+            i = int(s)
+            w = s - i
+            a = base + i
+            v = 1.0 - w
+            log_arg[r, k] = max((table[a, _ROAD_HEIGHT] * v + table[a + 1, _ROAD_HEIGHT] * w) + z, z_min) / z0
+            bh = table[a, _BARRIER_HEIGHT] * v + table[a + 1, _BARRIER_HEIGHT] * w
+            fade = min(max((z - bh) / bh, 0.0), 1.0) if bh > 0 else 0.0
+            barrier = 1.0 - (1.0 - (table[a, _BARRIER] * v + table[a + 1, _BARRIER] * w)) * (1.0 - fade)
+            other = min(barrier, table[a, _CUTTING] * v + table[a + 1, _CUTTING] * w) * \
+                (table[a, _MULTIPLY] * v + table[a + 1, _MULTIPLY] * w)
+            weight = abs(sin_d * (table[a, _COS_H] * v + table[a + 1, _COS_H] * w)
+                         - cos_d * (table[a, _SIN_H] * v + table[a + 1, _SIN_H] * w))
+            factor[r, k] = (table[a, _TUNNEL] * v + table[a + 1, _TUNNEL] * w) * (1.0 + (other - 1.0) * weight)
+            gg = 0.0
+            if turbulent:
+                station = table[a, _STATION] * v + table[a + 1, _STATION] * w
+                sx = min(max((station - origin) / spacing, 0.0), n_x - 1.000001)
+                ix = int(sx)
+                wx = sx - ix
+                low = row0[ix] * (1 - wx) + row0[ix + 1] * wx
+                high = row1[ix] * (1 - wx) + row1[ix + 1] * wx
+                gg = low * (1 - wt) + high * wt
+            g[r, k] = gg
+
+
+@njit(cache=True)
+def _wind_combine(points, log_value, factor, g, k_r, u10, sigma_per_u10, kind, peak_term, out):
+    """The speed max(F (U10 c_r + sigma_u g), 0), the local mean F c_r U10 or the expected gust
+    F U10 (c_r + peak sigma_u / U10) from the terms of ``_wind_terms`` (c_r = k_r log(...))."""
+    sigma_u10 = sigma_per_u10 * u10
+    for r in range(points.shape[0]):
+        for k in range(points.shape[1]):
+            if points[r, k] != points[r, k]:
+                out[r, k] = math.nan
+                continue
+            profile = k_r * log_value[r, k]
+            if kind == KIND_MEAN:
+                out[r, k] = factor[r, k] * profile * u10
+            elif kind == KIND_GUST:
+                out[r, k] = factor[r, k] * u10 * (profile + peak_term * sigma_per_u10)
+            else:
+                out[r, k] = max(factor[r, k] * (u10 * profile + sigma_u10 * g[r, k]), 0.0)
