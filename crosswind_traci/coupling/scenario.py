@@ -14,7 +14,8 @@ Layout (see ``sumo_nets/expressway/scenario.toml`` for a complete example)::
     [wind]      speed_mps (U10), direction_deg (from, clockwise from north), turbulence_intensity, seed
     [zones]     activation_gust_mps, hysteresis_mps, run_in_m
     [events]    near_miss_gap_m
-    [drivers]   preview_time_s, preview_time_spread_s, sampling_period_spread_s
+    [drivers]   preview_time_s, preview_time_spread_s, sampling_period_spread_s, population (a name of
+                data/driver_populations.toml or a table of the two spreads)
     [road]      friction_coefficient
     [physics]   aero_coefficient_scale (factor on every aerodynamic coefficient; 0-5, default 1)
     [site]      shelter_factor_scale (factor on every barrier's and cutting's shelter factor; 0-2, default 1)
@@ -132,6 +133,24 @@ class DriverConfig:
         return DriverPopulation(preview_time_s=self.preview_time_s,
                                 preview_time_spread_s=self.preview_time_spread_s,
                                 sampling_period_spread_s=self.sampling_period_spread_s)
+
+    def check(self, vehicle_classes, file=None) -> None:
+        """Verify every driver the population can draw for each class (physics.driver.check_population),
+        before SUMO starts: a spread that leaves a class's stable set is an error here, not a failed
+        vehicle mid-run (and the verified box spares each drawn driver its own stability check)."""
+        if not (self.preview_time_spread_s or self.sampling_period_spread_s):
+            return  # one driver per class but for the phase: Fleet checks it once
+        from ..physics.driver import check_population
+
+        spreads = {"preview_time_spread_s": self.preview_time_spread_s,
+                   "sampling_period_spread_s": self.sampling_period_spread_s}
+        for cls in sorted(set(vehicle_classes)):
+            try:
+                check_population(cls, self.population())
+            except ConfigError as err:
+                raise ConfigError("drivers.population", spreads,
+                                  f"spreads whose every driver is stable for class {cls!r}: {err.allowed}",
+                                  file=file) from None
 
 
 @dataclass(frozen=True)
@@ -260,7 +279,7 @@ _KEYS = {
     "wind": {"speed_mps", "direction_deg", "turbulence_intensity", "seed"},
     "zones": {"activation_gust_mps", "hysteresis_mps", "run_in_m"},
     "events": {"near_miss_gap_m"},
-    "drivers": {"preview_time_s", "preview_time_spread_s", "sampling_period_spread_s"},
+    "drivers": {"preview_time_s", "preview_time_spread_s", "sampling_period_spread_s", "population"},
     "road": {"friction_coefficient"},
     "physics": {"aero_coefficient_scale"},
     "site": {"shelter_factor_scale"},
@@ -301,7 +320,7 @@ def _build(raw: dict, file: Path | None, base: Path) -> Scenario:
         raise ConfigError("scenario.end_s", end_s, f"> scenario.begin_s = {begin_s}", file=file)
     warmup_s = r.number(dem, "demand.warmup_s", 300.0, lo=0.0)
     demand_scale = r.number(dem, "demand.scale", 1.0, lo=0.01, hi=10.0)
-    drv = r.table("drivers")
+    drv = _with_population(r.table("drivers"), file)
     drivers = DriverConfig(preview_time_s=r.get(drv, "drivers.preview_time_s", float, None),
                            preview_time_spread_s=r.number(drv, "drivers.preview_time_spread_s", 0.0, lo=0.0, hi=1.0),
                            sampling_period_spread_s=r.number(drv, "drivers.sampling_period_spread_s", 0.0,
@@ -427,6 +446,33 @@ def _policy(r: "_Reader", p: dict) -> PolicyConfig:
                         averaging_s=r.number(p, "policy.averaging_s", 600.0, lo=1.0, hi=3600.0),
                         lag_s=r.number(p, "policy.lag_s", 60.0, lo=0.0, hi=3600.0),
                         speed_limits=tuple(limits), bans=tuple(bans), closure=closure)
+
+
+def _with_population(drivers: dict, file) -> dict:
+    """The [drivers] table with ``population`` (a name of physics.driver.population_names() or a table of
+    spreads) expanded into its spread keys; the same spread given both ways is an error (one way each)."""
+    if "population" not in drivers:
+        return drivers
+    from ..physics.driver import POPULATION_FIELDS, named_population
+
+    pop = drivers["population"]
+    if isinstance(pop, str):
+        spreads = named_population(pop)
+    elif isinstance(pop, dict):
+        unknown = sorted(set(pop) - set(POPULATION_FIELDS))
+        if unknown:
+            raise ConfigError(f"drivers.population.{unknown[0]}", pop[unknown[0]],
+                              f"one of {', '.join(POPULATION_FIELDS)}", file=file)
+        spreads = dict(pop)
+    else:
+        raise ConfigError("drivers.population", pop, "a population name or a table of spreads", file=file)
+    both = sorted(set(spreads) & set(drivers))
+    if both:
+        raise ConfigError(f"drivers.{both[0]}", drivers[both[0]],
+                          "not together with drivers.population (which sets it)", file=file)
+    out = {k: v for k, v in drivers.items() if k != "population"}
+    out.update(spreads)
+    return out
 
 
 class _Reader:

@@ -113,6 +113,30 @@ def default_driver(vehicle: str | None = None) -> DriverParams:
     return DriverParams(**fields)
 
 
+POPULATION_FIELDS = ("preview_time_spread_s", "sampling_period_spread_s")
+
+
+@functools.lru_cache(maxsize=None)
+def _population_file() -> dict:
+    with open(data_dir() / "driver_populations.toml", "rb") as fh:
+        return tomllib.load(fh)
+
+
+def population_names() -> tuple[str, ...]:
+    """Names of the shipped driver populations (``data/driver_populations.toml``)."""
+    return tuple(k for k in _population_file() if k != "sources")
+
+
+def named_population(name: str) -> dict[str, float]:
+    """The spreads of a named driver population (``data/driver_populations.toml``): a dict with
+    ``preview_time_spread_s`` and ``sampling_period_spread_s`` [s]."""
+    if name not in population_names():
+        raise ConfigError("drivers.population", name, f"one of {', '.join(population_names())}",
+                          file=str(data_dir() / "driver_populations.toml"))
+    table = _population_file()[name]
+    return {k: float(table.get(k, 0.0)) for k in POPULATION_FIELDS}
+
+
 @dataclass(frozen=True)
 class DriverPopulation:
     """Drivers drawn per vehicle: phase uniform over [0, 1) (always), tau and T uniform within

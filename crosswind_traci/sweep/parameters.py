@@ -101,14 +101,13 @@ def _mode(value):
 
 _P = Parameter
 #: Every parameter a sweep may set. Scenario paths follow crosswind_traci/coupling/scenario.py and GLOSSARY.md
-#: (``wind.speed_mps`` is ``U10``). The coupling's scenario reads all but driver_population; a run that sets it
-#: fails with the coupling's own ConfigError (recorded as failed, with that error). The scenario loader is
+#: (``wind.speed_mps`` is ``U10``). The coupling's scenario reads all of them. The scenario loader is
 #: the one place that validates a value against the network (e.g. a vehicle mix against the demand file's
 #: vtypes); the checks here catch type and range mistakes when the sweep is expanded, before any run.
 SUPPORTED_BY_COUPLING = frozenset({"wind_speed_mps", "wind_direction_deg", "turbulence_intensity", "policy",
                                    "mode", "end_s", "replicate", "demand_level", "demand_scale", "friction",
                                    "preview_time_s", "barrier_layout", "vehicle_mix", "aero_coefficient_scale",
-                                   "shelter_factor_scale"})
+                                   "shelter_factor_scale", "driver_population"})
 PARAMETERS: dict[str, Parameter] = {p.name: p for p in [
     _P("wind_speed_mps", "wind.speed_mps", "--wind-speed", False, _number(0.0, 80.0),
        "reference mean wind U10 [m/s] (GLOSSARY)"),
@@ -123,7 +122,8 @@ PARAMETERS: dict[str, Parameter] = {p.name: p for p in [
     _P("vehicle_mix", "demand.vehicle_mix", None, False, _name_or_table,
        "vehicle mix: a level name of the network's demand file (its mix) or a table vtype -> share"),
     _P("driver_population", "drivers.population", None, False, _name_or_table,
-       "driver population: a named population or a table"),
+       "driver population: a name of data/driver_populations.toml or a table of spreads "
+       "(preview_time_spread_s, sampling_period_spread_s)"),
     _P("friction", "road.friction_coefficient", None, False, _number(0.05, 1.5),
        "tyre-road friction coefficient mu [-]"),
     _P("policy", "policy", None, True, _policy,

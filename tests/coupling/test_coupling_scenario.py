@@ -292,3 +292,55 @@ def test_run_applies_the_keys_before_sumo(tmp_path, monkeypatch):
         apply_perturbations(sc, site, None, wind=object())  # nor a caller's own wind the shelter scale
     plain = load_scenario(_track_raw()[0], base_dir=d)
     assert apply_perturbations(plain, site, None) == (plain, site, None)  # defaults: nothing changes
+
+
+def test_driver_population_by_name_or_table():
+    from crosswind_traci.physics.driver import named_population, population_names
+
+    raw, d = _track_raw()
+    assert {"calibrated", "preview_spread"} <= set(population_names())
+    raw["drivers"] = {"population": "preview_spread"}
+    sc = load_scenario(raw, base_dir=d)
+    spreads = named_population("preview_spread")
+    assert sc.drivers.preview_time_spread_s == spreads["preview_time_spread_s"] > 0
+    assert sc.drivers.sampling_period_spread_s == spreads["sampling_period_spread_s"]
+    raw["drivers"] = {"population": {"preview_time_spread_s": 0.1}, "preview_time_s": 1.2}
+    sc = load_scenario(raw, base_dir=d)
+    assert (sc.drivers.preview_time_spread_s, sc.drivers.sampling_period_spread_s, sc.drivers.preview_time_s) \
+        == (0.1, 0.0, 1.2)
+    # the drawn drivers do spread (seeded by vehicle: the same id, the same driver)
+    import numpy as np
+
+    taus = [sc.drivers.population().draw(np.random.default_rng(k), 1, "coach")[0].preview_time_s for k in range(20)]
+    assert max(taus) - min(taus) > 0.05 and all(abs(t - 1.2) <= 0.1 for t in taus)
+
+
+@pytest.mark.parametrize("drivers, field", [
+    ({"population": "nervous"}, "drivers.population"),
+    ({"population": 3}, "drivers.population"),
+    ({"population": {"gain_spread": 0.1}}, "drivers.population.gain_spread"),
+    ({"population": "preview_spread", "preview_time_spread_s": 0.1}, "drivers.preview_time_spread_s"),
+])
+def test_bad_driver_population_names_the_field(drivers, field):
+    raw, d = _track_raw()
+    raw["drivers"] = drivers
+    with pytest.raises(ConfigError) as info:
+        load_scenario(raw, base_dir=d)
+    assert info.value.field == field and info.value.allowed
+
+
+def test_unstable_driver_population_stops_before_sumo_starts(tmp_path, monkeypatch):
+    """A spread of the sampling period takes the paper driver on the compact car out of its stable set
+    (data/driver_populations.toml): the run refuses it before SUMO starts, naming the class."""
+    from crosswind_traci.coupling import run as R
+
+    def no_sumo(*a, **k):
+        raise AssertionError("SUMO was started")
+
+    monkeypatch.setattr(R, "_sumo_module", no_sumo)
+    raw, d = _track_raw()
+    raw["drivers"] = {"population": {"sampling_period_spread_s": 0.1}}
+    with pytest.raises(ConfigError) as info:
+        R.run_scenario(_scenario_file(tmp_path, raw, d), tmp_path / "out")
+    assert info.value.field == "drivers.population" and "compact_car" in info.value.allowed
+    assert str(info.value.file).endswith("scenario.toml")

@@ -136,3 +136,18 @@ def test_policy_names_become_the_couplings_policy_table():
         "reading": "mean", "lag_s": 60.0, "anemometer": "A1"}
     with pytest.raises(ConfigError, match="grid.policy"):
         _sweep(grid={"policy": ["jh_26"]})
+
+
+def test_driver_population_lands_on_the_scenario_key_a_run_reads():
+    from pathlib import Path
+
+    from crosswind_traci.coupling.scenario import load_scenario
+
+    track = Path(__file__).resolve().parents[2] / "sumo_nets" / "test_track"
+    base = tomllib.loads((track / "scenario.toml").read_text())
+    spec = _sweep(grid={"driver_population": ["calibrated", "preview_spread"]})
+    spreads = []
+    for run in spec.runs:
+        raw = tomllib.loads(run_scenario_text(base, run.parameters))
+        spreads.append(load_scenario(raw, base_dir=track).drivers.preview_time_spread_s)
+    assert spreads[0] == 0.0 and spreads[1] > 0.0
