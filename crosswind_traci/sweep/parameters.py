@@ -104,10 +104,6 @@ _P = Parameter
 #: (``wind.speed_mps`` is ``U10``). The coupling's scenario reads all of them. The scenario loader is
 #: the one place that validates a value against the network (e.g. a vehicle mix against the demand file's
 #: vtypes); the checks here catch type and range mistakes when the sweep is expanded, before any run.
-SUPPORTED_BY_COUPLING = frozenset({"wind_speed_mps", "wind_direction_deg", "turbulence_intensity", "policy",
-                                   "mode", "end_s", "replicate", "demand_level", "demand_scale", "friction",
-                                   "preview_time_s", "barrier_layout", "vehicle_mix", "aero_coefficient_scale",
-                                   "shelter_factor_scale", "driver_population"})
 PARAMETERS: dict[str, Parameter] = {p.name: p for p in [
     _P("wind_speed_mps", "wind.speed_mps", "--wind-speed", False, _number(0.0, 80.0),
        "reference mean wind U10 [m/s] (GLOSSARY)"),
