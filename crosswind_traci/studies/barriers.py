@@ -585,7 +585,7 @@ def run_study(study: BarrierStudy, out_dir, *, workers=None, progress: bool = Tr
         effects = layout_effects(count_table(runs, events, exposure, lengths), cost_per_m=study.cost_per_m,
                                  life_years=study.life_years, discount_rate=study.discount_rate)
     report = report or Report("Wind-barrier placement on the default expressway", demonstration=demonstration)
-    write_outputs(study, site, tables, effects, cands, best, runs, out_dir, report)
+    write_outputs(study, site, tables, effects, cands, best, runs, out_dir, report, events=events)
     path = report.write(out_dir / "report.html")
     return {"effects": effects, "candidates": cands, "best": best, "report": path, "site": site, "files": files}
 
@@ -633,6 +633,59 @@ def _plot_layouts(effects: pd.DataFrame):
     return fig
 
 
+#: bin of the protrusion profiles along the road [m]: several bins per barrier and per ~1 s of travel
+WHERE_BIN_M = 100.0
+
+
+def protrusions_by_chainage(events: pd.DataFrame, bin_m: float = WHERE_BIN_M) -> pd.DataFrame:
+    """Protrusions by layout, carriageway and chainage bin (``chainage_bin_m`` = the bin's start [m]), the
+    start of each protrusion counted: where along the road each layout moves them (barrier ends and gaps
+    show as peaks, sheltered stretches as troughs)."""
+    p = events[events["event_type"] == "protrusion"]
+    binned = p.assign(chainage_bin_m=np.floor(p["chainage_m"].to_numpy(float) / bin_m) * bin_m)
+    counts = binned.groupby(["layout", "direction", "chainage_bin_m"]).size()
+    # every bin from 0 to the last one seen on the carriageway, zeros included (a profile, not a sparse list)
+    layouts = sorted(events["layout"].unique())
+    rows = []
+    for cw in sorted(binned["direction"].unique()):
+        last = binned.loc[binned["direction"] == cw, "chainage_bin_m"].max()
+        rows += [(lay, cw, b) for lay in layouts for b in np.arange(0.0, last + bin_m / 2, bin_m)]
+    index = pd.MultiIndex.from_tuples(rows, names=["layout", "direction", "chainage_bin_m"])
+    return counts.reindex(index, fill_value=0).rename("protrusions").reset_index()
+
+
+def _plot_where(where: pd.DataFrame, tables: dict, bin_m: float = WHERE_BIN_M):
+    """Protrusion profiles along each carriageway, one line per layout, with each layout's barriers drawn
+    as bars of its colour under the axis."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    directions = sorted(where["direction"].unique()) if len(where) else []
+    fig, axes = plt.subplots(max(len(directions), 1), 1, figsize=(11.0, 3.0 * max(len(directions), 1)),
+                             squeeze=False)
+    layouts = list(tables)
+    colours = {name: f"C{i % 10}" for i, name in enumerate(layouts)}
+    for ax, cw in zip(axes[:, 0], directions):
+        top = max(1, int(where.loc[where["direction"] == cw, "protrusions"].max()))
+        for k, name in enumerate(layouts):
+            w = where[(where["direction"] == cw) & (where["layout"] == name)]
+            ax.step(w["chainage_bin_m"] + bin_m / 2, w["protrusions"], where="mid", color=colours[name],
+                    lw=2.2 - 0.4 * k, alpha=0.85, label=name)
+            for f in tables[name]:
+                if f.get("carriageway") == cw:
+                    y = -0.06 * top * (k + 1)
+                    ax.plot([f["chainage_m"], f["chainage_m"] + f["length_m"]], [y, y], color=colours[name], lw=3)
+        ax.axhline(0.0, color="k", lw=0.6)
+        ax.set_ylabel(f"{cw}: protrusions per {bin_m:g} m")
+        ax.grid(True, alpha=0.3)
+    axes[0, 0].legend(fontsize=8, ncol=min(len(layouts), 4))
+    axes[-1, 0].set_xlabel("chainage along the carriageway [m] (bars below the axis: each layout's barriers)")
+    fig.tight_layout()
+    return fig
+
+
 def summary_text(effects: pd.DataFrame, event: str = "conflict") -> str:
     """A plain-language summary: which layouts avoid events beyond their (conservative) interval, and the
     most effective per km of barrier."""
@@ -656,7 +709,7 @@ def summary_text(effects: pd.DataFrame, event: str = "conflict") -> str:
     return " ".join(parts)
 
 
-def write_outputs(study, site, tables, effects, cands, best, runs, out_dir, report) -> None:
+def write_outputs(study, site, tables, effects, cands, best, runs, out_dir, report, events=None) -> None:
     """CSV tables, PNG plots and the report sections of a barrier study."""
     import matplotlib.pyplot as plt
 
@@ -669,6 +722,12 @@ def write_outputs(study, site, tables, effects, cands, best, runs, out_dir, repo
         cands.to_csv(out_dir / "barrier_candidates.csv", index=False)
     fig = _plot_layouts(effects)
     fig.savefig(out_dir / "barrier_layouts.png", dpi=110, bbox_inches="tight")
+    where = None
+    if events is not None and len(events):
+        where = protrusions_by_chainage(events)
+        where.to_csv(out_dir / "barrier_protrusions_by_chainage.csv", index=False)
+        where_fig = _plot_where(where, tables)
+        where_fig.savefig(out_dir / "barrier_protrusions_by_chainage.png", dpi=110, bbox_inches="tight")
     hours = effects["hours"].max() if len(effects) else 0.0
     report.heading("What was simulated")
     report.paragraph(
@@ -702,6 +761,12 @@ def write_outputs(study, site, tables, effects, cands, best, runs, out_dir, repo
     report.figure(fig, "Left: protrusions and conflicts per hour by layout (95 % Poisson intervals). Right: "
                        "conflicts avoided per hour against no barrier vs capital cost.")
     plt.close(fig)
+    if where is not None:
+        report.figure(where_fig, "Where: protrusions along each carriageway by layout (starts per 100 m, the same "
+                                 "traffic and wind for every layout; bars under the axis: each layout's barriers). "
+                                 "Peaks at barrier starts and gaps are the re-trim drift (see the caveats); "
+                                 "table: barrier_protrusions_by_chainage.csv.")
+        plt.close(where_fig)
     cols = [c for c in ("layout", "barrier_km", "runs", "protrusion_count", "protrusion_per_h", "protrusion_per_h_lo",
                         "protrusion_per_h_hi", "conflict_count", "conflict_contact_count", "conflict_per_h",
                         "conflict_per_h_lo", "conflict_per_h_hi", "protrusion_avoided_per_h_per_km",

@@ -198,3 +198,11 @@ def test_full_barrier_does_not_increase_protrusions_on_common_random_numbers(tmp
     assert counts.loc["full_length", "protrusion_count"] <= counts.loc["none", "protrusion_count"]
     # same traffic: the exposure differs only through the zones, not the demand
     assert counts.loc["full_length", "hours"] == counts.loc["none", "hours"] > 0
+    # where: the profile along the road holds every protrusion once, in the bin of its start
+    where = B.protrusions_by_chainage(events)
+    per_layout = where.groupby("layout")["protrusions"].sum()
+    assert per_layout["none"] == counts.loc["none", "protrusion_count"]
+    assert per_layout["full_length"] == counts.loc["full_length", "protrusion_count"]
+    assert (where["chainage_bin_m"] % B.WHERE_BIN_M == 0).all()
+    fig = B._plot_where(where, tables)
+    assert len(fig.axes) == where["direction"].nunique()
