@@ -799,5 +799,6 @@ def write_outputs(study, site, tables, effects, cands, best, runs, out_dir, repo
                   "starts (its driver's held counter-steer meets a halved wind) until the driver re-trims, 3 trim "
                   "time constants or 0.4-0.8 km at 100 km/h (docs/wind.md, barrier ends). Barriers shorter than "
                   "that, and gaps, can add protrusions; behind a long barrier the rate falls far below the "
-                  "unsheltered one. The size of the drift rests on the assumed drivers' re-trim time (no "
-                  "measured data): check it before deciding a barrier's length or its gaps on these numbers.")
+                  "unsheltered one. The size of the drift rests on the assumed drivers' steering gain, its length "
+                  "on their re-trim time (no measured data for vans and lorries): check it before deciding a "
+                  "barrier's length or its gaps on these numbers.")
