@@ -259,9 +259,9 @@ def scenario_dict(study: StormStudy, with_policy: bool) -> tuple[dict, float, fl
     return data, warm_end, end
 
 
-def replay_run(study: StormStudy, out_dir, with_policy: bool = True) -> dict:
-    """One replay run (call it in its own process: libsumo holds one simulation per process)."""
-    from ..coupling.run import run_scenario
+def storm_field(study: StormStudy, with_policy: bool):
+    """The replay's scenario, site and wind field (the compressed storm on SUMO's clock, the scenario's
+    seed and turbulence): the same for the runs and for the operator's reading series."""
     from ..coupling.scenario import load_scenario
     from ..network.site import load_site
     from ..wind.field import WindField
@@ -274,6 +274,14 @@ def replay_run(study: StormStudy, out_dir, with_policy: bool = True) -> dict:
     field = WindField(site, storm=storm, seed=scenario.wind_seed, duration_s=end + 1.0,
                       turbulence_intensity=w.turbulence_intensity if w.turbulence_intensity > 0 else None,
                       turbulence=w.turbulence_intensity > 0)
+    return scenario, site, field, start, end
+
+
+def replay_run(study: StormStudy, out_dir, with_policy: bool = True) -> dict:
+    """One replay run (call it in its own process: libsumo holds one simulation per process)."""
+    from ..coupling.run import run_scenario
+
+    scenario, site, field, _, _ = storm_field(study, with_policy)
     wind = _field_wind_class()(field, site, anemometer=scenario.policy.anemometer)
     result = run_scenario(scenario, out_dir, wind=wind)
     return {"out_dir": str(out_dir), "complete": bool(result.complete), "with_policy": with_policy}
@@ -380,18 +388,7 @@ def regime_summary(aligned: pd.DataFrame, actions: pd.DataFrame, start_s: float,
 def reading_series(study: StormStudy, step_s: float = 10.0) -> pd.DataFrame:
     """What the operator saw: U10 and the rule's reading (lagged, averaged) on SUMO's clock, rebuilt from the
     same wind field (same seed) as the runs."""
-    from ..coupling.scenario import load_scenario
-    from ..network.site import load_site
-    from ..wind.field import WindField
-
-    data, start, end = scenario_dict(study, True)
-    scenario = load_scenario(data)
-    site = load_site(scenario.site_file, net_file=scenario.net_file)
-    storm = compressed_storm(study.storm, study.compression, start)
-    w = scenario.wind
-    field = WindField(site, storm=storm, seed=scenario.wind_seed, duration_s=end + 1.0,
-                      turbulence_intensity=w.turbulence_intensity if w.turbulence_intensity > 0 else None,
-                      turbulence=w.turbulence_intensity > 0)
+    scenario, site, field, start, end = storm_field(study, True)
     pol = scenario.policy
     name = pol.anemometer or site.anemometers[0].name
     rows = []

@@ -311,24 +311,25 @@ class WindField:
     def local_mean_mps(self, carriageway, chainage_m, height_m=1.5, t_s=0.0):
         """Local mean wind (GLOSSARY) [m/s]: U10(t) carried to the height above the ground and through the
         site's features, at chainages [any shape]; ``height_m`` above the road, [N] or [N, 1] or scalar."""
+        rows, factor, profile = self._mean_parts(carriageway, chainage_m, height_m, t_s)
+        return factor * profile * self.storm.u10_at(t_s)
+
+    def _mean_parts(self, carriageway, chainage_m, height_m, t_s):
+        """(table rows, feature factor, height profile c_r) at chainages and heights: what the local mean,
+        the turbulent speed and the expected gust share."""
         x = np.asarray(chainage_m, float)
         rows = self._lookup(carriageway, x)
         z = self._heights(height_m, x.shape)
         profile = self._profile(rows[..., _ROAD_HEIGHT] + z)
-        factor = self._factor(rows, z, self.storm.direction_at(t_s))
-        return factor * profile * self.storm.u10_at(t_s)
+        return rows, self._factor(rows, z, self.storm.direction_at(t_s)), profile
 
     def speed_mps(self, carriageway, chainage_m, t_s, height_m=1.5):
         """Wind speed [m/s] (local mean plus along-wind turbulence) at chainages ``[N, P]`` (any shape) at
         time ``t_s`` (scalar, or broadcastable to the chainages) and heights above the road ``height_m``
         ([N] or [N, 1] or scalar). Never negative (the along-wind model does not describe reversals: the
         rare samples below zero at high intensity are set to 0). Direction: :meth:`direction_from_deg`."""
-        x = np.asarray(chainage_m, float)
-        rows = self._lookup(carriageway, x)
-        z = self._heights(height_m, x.shape)
+        rows, factor, profile = self._mean_parts(carriageway, chainage_m, height_m, t_s)
         u10 = self.storm.u10_at(t_s)
-        profile = self._profile(rows[..., _ROAD_HEIGHT] + z)
-        factor = self._factor(rows, z, self.storm.direction_at(t_s))
         g = self._turbulence(rows[..., _STATION], t_s)
         return np.maximum(factor * (u10 * profile + self.sigma_per_u10 * u10 * g), 0.0)
 
@@ -395,12 +396,8 @@ class WindField:
         local mean x Wieringa's gust factor of the local turbulence intensity Iu = sigma_u / mean, i.e.
         mean + (1.42 + 0.3013 ln(600/t - 4)) sigma_u, both through the features. The synthesised field's
         realised gusts are ~5-10 % lower on average (README: a Gaussian field's peak factor)."""
-        x = np.asarray(chainage_m, float)
-        rows = self._lookup(carriageway, x)
-        z = self._heights(height_m, x.shape)
+        _, factor, profile = self._mean_parts(carriageway, chainage_m, height_m, t_s)
         u10 = self.storm.u10_at(t_s)
-        profile = self._profile(rows[..., _ROAD_HEIGHT] + z)
-        factor = self._factor(rows, z, self.storm.direction_at(t_s))
         return factor * u10 * (profile + float(wieringa_peak_term(averaging_s)) * self.sigma_per_u10)
 
     def local_turbulence_intensity(self, carriageway, chainage_m, height_m=1.5):
