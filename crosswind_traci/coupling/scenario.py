@@ -71,7 +71,9 @@ class WindConfig:
 
     speed_mps: float = 0.0
     direction_deg: float = 270.0
-    turbulence_intensity: float = 0.15  # assumption: open terrain, Iu ~ 0.15 (REFERENCE, Wieringa row)
+    #: Iu at 10 m over the site's terrain; None: EN 1991-1-4 Eq. 4.7 from the site's roughness length,
+    #: 1 / ln(10 / z0) (0.285 for the expressway's z0 = 0.3 m); 0: no turbulence
+    turbulence_intensity: float | None = None
     seed: int | None = None  # None: derived from the scenario seed
 
 
@@ -337,7 +339,7 @@ def _build(raw: dict, file: Path | None, base: Path) -> Scenario:
     wind_seed = r.get(w, "wind.seed", int, None)
     wind = WindConfig(speed_mps=r.number(w, "wind.speed_mps", 0.0, lo=0.0, hi=80.0),
                       direction_deg=r.number(w, "wind.direction_deg", 270.0, lo=0.0, hi=360.0),
-                      turbulence_intensity=r.number(w, "wind.turbulence_intensity", 0.15, lo=0.0, hi=0.6),
+                      turbulence_intensity=r.number(w, "wind.turbulence_intensity", None, lo=0.0, hi=0.6),
                       seed=wind_seed)
     z = r.table("zones")
     act = r.get(z, "zones.activation_gust_mps", float, None)

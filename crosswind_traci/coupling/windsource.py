@@ -79,6 +79,13 @@ class CallableWind:
         return np.max([np.asarray(self.wind(x, t), dtype=float) for t in times], axis=0)
 
 
+def turbulence_arguments(turbulence_intensity, wind_blows: bool = True) -> dict:
+    """WindField's turbulence arguments from a scenario's ``wind.turbulence_intensity``: None takes the
+    site terrain's value (EN 1991-1-4 Eq. 4.7, inside WindField), 0 switches turbulence off."""
+    off = turbulence_intensity is not None and turbulence_intensity <= 0.0
+    return {"turbulence_intensity": None if off else turbulence_intensity, "turbulence": wind_blows and not off}
+
+
 class FieldWind:
     """:class:`crosswind_traci.wind.field.WindField` as a :class:`WindSource` (carriageways by index).
 
@@ -112,9 +119,8 @@ class FieldWind:
 
         w = scenario.wind
         field = WindField(site, u10_mps=w.speed_mps, direction_from_deg=w.direction_deg,
-                          turbulence_intensity=w.turbulence_intensity if w.turbulence_intensity > 0 else None,
                           seed=scenario.wind_seed, duration_s=max(duration_s, 1.0),
-                          turbulence=w.turbulence_intensity > 0 and w.speed_mps > 0)
+                          **turbulence_arguments(w.turbulence_intensity, w.speed_mps > 0))
         out = cls(field, site, anemometer=scenario.policy.anemometer)
         return out
 

@@ -59,7 +59,7 @@ class StormStudy:
     storm: StormSeries  # in real (uncompressed) storm time, t = 0 at the storm's start
     policy: dict  # the coupling's [policy] table, real time scales
     compression: float = 10.0
-    turbulence_intensity: float = 0.15
+    turbulence_intensity: float | None = None  # Iu at 10 m; None: the site terrain's (EN 1991-1-4 Eq. 4.7)
     compare_without_policy: bool = True
     mode: str = "fast"
     seed: int | None = None
@@ -253,10 +253,16 @@ def scenario_dict(study: StormStudy, with_policy: bool) -> tuple[dict, float, fl
         data["scenario"]["seed"] = int(study.seed)
     if study.demand_level:
         data["demand"]["route_files"] = level_route_files(study.demand_level, data["demand"]["route_files"])
-    data.setdefault("wind", {})["turbulence_intensity"] = float(study.turbulence_intensity)
+    if study.turbulence_intensity is not None:
+        data.setdefault("wind", {})["turbulence_intensity"] = float(study.turbulence_intensity)
     data["wind"]["speed_mps"] = float(max(study.storm.u10_mps))  # recorded only; the storm drives the wind
     data["policy"] = compress_policy(study.policy, study.compression) if with_policy else {}
     return data, warm_end, end
+
+
+def _iu_text(study: StormStudy) -> str:
+    return ("the site terrain's (EN 1991-1-4)" if study.turbulence_intensity is None
+            else f"{study.turbulence_intensity:g}")
 
 
 def storm_field(study: StormStudy, with_policy: bool):
@@ -264,6 +270,7 @@ def storm_field(study: StormStudy, with_policy: bool):
     seed and turbulence): the same for the runs and for the operator's reading series."""
     from ..coupling.scenario import load_scenario
     from ..network.site import load_site
+    from ..coupling.windsource import turbulence_arguments
     from ..wind.field import WindField
 
     data, start, end = scenario_dict(study, with_policy)
@@ -272,8 +279,7 @@ def storm_field(study: StormStudy, with_policy: bool):
     storm = compressed_storm(study.storm, study.compression, start)
     w = scenario.wind
     field = WindField(site, storm=storm, seed=scenario.wind_seed, duration_s=end + 1.0,
-                      turbulence_intensity=w.turbulence_intensity if w.turbulence_intensity > 0 else None,
-                      turbulence=w.turbulence_intensity > 0)
+                      **turbulence_arguments(w.turbulence_intensity))
     return scenario, site, field, start, end
 
 
@@ -528,7 +534,7 @@ def replay_report(study: StormStudy, out_dir, dirs: dict, report, *, bin_s: floa
         f"One storm on the default expressway in SUMO with the crosswind coupling ({study.mode} mode): "
         f"{len(study.storm.u10_mps)} ten-minute means of U10 from {min(study.storm.u10_mps):.1f} to "
         f"{max(study.storm.u10_mps):.1f} m/s ({study.storm.source}), turbulence intensity "
-        f"{study.turbulence_intensity:g}, peak-hour traffic. The storm is compressed x{study.compression:g}: "
+        f"{_iu_text(study)}, peak-hour traffic. The storm is compressed x{study.compression:g}: "
         f"{study.duration_s / 3600.0:.1f} h of storm in {study.duration_s / study.compression / 60.0:.1f} min of "
         "simulation, with the rule's averaging, lag and minimum durations compressed alike.")
     rule_text = [f"reading: the {pol.get('reading', 'mean')} of anemometer {info['scenario']['policy']['anemometer'] or 'the first one'} "
@@ -552,7 +558,7 @@ def replay_report(study: StormStudy, out_dir, dirs: dict, report, *, bin_s: floa
         "site's profile), averaged over the rule's window and available after the rule's lag.",
         "Diverted vehicles leave at the entry points (insertion, the upstream interchange) with the stated detour "
         "length and delay; the detour itself is not simulated. Vehicles already past the last entry point drive on.",
-        f"Turbulence intensity {study.turbulence_intensity:g} at 10 m; the scenario's peak-hour demand throughout "
+        f"Turbulence intensity {_iu_text(study)} at 10 m; the scenario's peak-hour demand throughout "
         "the storm (no storm-time demand reduction: an assumption on the safe side).",
     ])
     report.heading("Timeline")
