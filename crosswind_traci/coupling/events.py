@@ -49,34 +49,13 @@ def outline_half_width_m(length_m, width_m, yaw_rad):
     return 0.5 * np.asarray(width_m) * np.abs(np.cos(yaw)) + 0.5 * np.asarray(length_m) * np.abs(np.sin(yaw))
 
 
-def marking_excursions_m(offset_left_m, yaw_rad, length_m, width_m, lane_width_m):
-    """Distance of the outline beyond the left and right lane markings [m] (> 0 = protruding)."""
-    return excursions_from_half_width_m(offset_left_m, outline_half_width_m(length_m, width_m, yaw_rad),
-                                        lane_width_m)
-
-
-def excursions_from_half_width_m(offset_left_m, half_width_m, lane_width_m):
-    """:func:`marking_excursions_m` from the outline's lateral half-extent ``h`` (the coupling computes
-    ``h`` once per step and reuses it for the conflicts' gaps)."""
+def marking_excursions_m(offset_left_m, half_width_m, lane_width_m):
+    """Distance of the outline beyond the left and right lane markings [m] (> 0 = protruding), from its
+    lateral half-extent ``h`` (:func:`outline_half_width_m`; the coupling computes ``h`` once per step and
+    reuses it for the conflicts' gaps)."""
     y = np.asarray(offset_left_m, dtype=float)
     half_lane = 0.5 * np.asarray(lane_width_m, dtype=float)
     return y + half_width_m - half_lane, -(y - half_width_m) - half_lane
-
-
-def beyond_markings(lane_index, lane_count, lefthand: bool):
-    """What lies beyond the left and right markings of each vehicle's lane: 'lane', 'shoulder', 'median'.
-
-    Lane 0 is the outer lane (next to the hard shoulder) in SUMO: on the right in a right-hand network,
-    on the left in a left-hand one; the highest index lies next to the median.
-    """
-    idx = np.asarray(lane_index)
-    n = np.asarray(lane_count)
-    outer, inner = ("shoulder", "median")
-    low_side = np.where(idx == 0, outer, "lane")        # beyond the marking on lane 0's outer side
-    high_side = np.where(idx == n - 1, inner, "lane")   # beyond the marking on the median side
-    if lefthand:  # lane 0 is leftmost: low-index side = left
-        return low_side, high_side
-    return high_side, low_side
 
 
 #: what lies beyond a marking, by the codes of :func:`beyond_marking_codes`
@@ -84,8 +63,12 @@ BEYOND = ("lane", "shoulder", "median")
 
 
 def beyond_marking_codes(lane_index, lane_count, lefthand: bool):
-    """:func:`beyond_markings` as codes into :data:`BEYOND` (0 lane, 1 shoulder, 2 median): integer
-    arrays, ten times cheaper than string arrays in the coupling's per-step path."""
+    """What lies beyond the left and right markings of each vehicle's lane, as codes into :data:`BEYOND`
+    (0 lane, 1 shoulder, 2 median; integer arrays: ten times cheaper than strings in the per-step path).
+
+    Lane 0 is the outer lane (next to the hard shoulder) in SUMO: on the right in a right-hand network,
+    on the left in a left-hand one; the highest index lies next to the median.
+    """
     idx = np.asarray(lane_index)
     n = np.asarray(lane_count)
     low_side = (idx == 0).astype(np.int8)            # 1 = shoulder beyond lane 0's outer marking
@@ -95,15 +78,15 @@ def beyond_marking_codes(lane_index, lane_count, lefthand: bool):
     return high_side, low_side
 
 
-def beyond_name(beyond) -> str:
-    """A :func:`beyond_markings` string or a :func:`beyond_marking_codes` code as its name."""
-    return str(beyond) if isinstance(beyond, str) else BEYOND[int(beyond)]
+def beyond_name(code) -> str:
+    """A :func:`beyond_marking_codes` code as its name."""
+    return BEYOND[int(code)]
 
 
-def adjacent_lane_index(lane_index, side: str, lefthand: bool):
-    """Index of the lane beyond the ``side`` ('left'/'right') marking."""
+def adjacent_lane_index(lane_index, to_left, lefthand: bool):
+    """Index of the lane beyond the left (``to_left`` True) or right marking (arrays or scalars)."""
     step_left = -1 if lefthand else 1
-    return np.asarray(lane_index) + (step_left if side == "left" else -step_left)
+    return np.asarray(lane_index) + np.where(to_left, step_left, -step_left)
 
 
 def classify_gap(min_gap_m: float, near_miss_gap_m: float) -> str:

@@ -78,8 +78,8 @@ import numpy as np
 from numba import njit
 
 from ..seeds import derive_seed
-from .events import (LIFT_OFF_LTR, LIFT_OFF_WARNING_LTR, EventTracker, beyond_marking_codes,
-                     excursions_from_half_width_m, lateral_ttc_s, outline_half_width_m)
+from .events import (LIFT_OFF_LTR, LIFT_OFF_WARNING_LTR, EventTracker, adjacent_lane_index,
+                     beyond_marking_codes, lateral_ttc_s, marking_excursions_m, outline_half_width_m)
 from .offset import (MODES, apply_lateral_offset, interactive_lane_change_mode, network_is_lefthand,
                      posLat_sign, relative_wind_angle_deg)
 from .scenario import CLASS_PARAM
@@ -820,7 +820,7 @@ class CrosswindCoupling:
         yaw = np.asarray(fleet.yaw_angle_rad[slots], dtype=float)
         edge = self._s_edge[slots]
         half_width = outline_half_width_m(self._s_length_m[slots], self._s_width_m[slots], yaw)
-        exc_l, exc_r = excursions_from_half_width_m(y, half_width, self._lane_width[edge])
+        exc_l, exc_r = marking_excursions_m(y, half_width, self._lane_width[edge])
         ltr = np.asarray(fleet.load_transfer_ratio[slots], dtype=float)
         slip = getattr(fleet, "sideslip", None)
         slip = np.zeros(slots.size, bool) if slip is None else np.asarray(slip[slots], dtype=bool)
@@ -871,9 +871,8 @@ class CrosswindCoupling:
         order = np.argsort(lane_key, kind="stable")
         sorted_key = lane_key[order]
         rows = np.array([k for k, _ in into_lane], dtype=np.int64)
-        step_left = -1 if self.lefthand else 1   # adjacent_lane_index, for plain ints
-        adj = self._s_lane[slots[rows]] + np.array([step_left if side == "left" else -step_left
-                                                    for _, side in into_lane], dtype=np.int64)
+        adj = adjacent_lane_index(self._s_lane[slots[rows]], np.array([side == "left" for _, side in into_lane]),
+                                  self.lefthand).astype(np.int64)
         q = self._s_edge[slots[rows]] * 64 + adj
         lo = np.searchsorted(sorted_key, q, "left").tolist()
         hi = np.searchsorted(sorted_key, q, "right").tolist()

@@ -46,11 +46,11 @@ class RunResult:
 
 # ------------------------------------------------------------------------------------------------
 # wind and zones
-def build_wind_source(scenario: Scenario, site, duration_s: float, begin_s: float = 0.0):
+def build_wind_source(scenario: Scenario, site, duration_s: float):
     """The run's wind: the site's WindField (crosswind_traci.wind.field) through :class:`FieldWind`."""
     from .windsource import FieldWind
 
-    return FieldWind.for_scenario(scenario, site, duration_s=duration_s, begin_s=begin_s)
+    return FieldWind.for_scenario(scenario, site, duration_s=duration_s)
 
 
 def build_zones(scenario: Scenario, site, wind) -> tuple:
@@ -272,7 +272,7 @@ def run_scenario(path_or_config, out_dir, *, end_s: float | None = None, seed: i
         duration = scenario.end_s - t_start
         if coupled:
             if wind is None:
-                wind = build_wind_source(scenario, site, duration_s=duration + 1.0, begin_s=t_start)
+                wind = build_wind_source(scenario, site, duration_s=duration + 1.0)
             zones = build_zones(scenario, site, wind)
             from .plugin import CrosswindCoupling
 

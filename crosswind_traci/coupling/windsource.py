@@ -107,14 +107,15 @@ class FieldWind:
         self.cw_names = tuple(cw.name for cw in site.carriageways)
         names = [a.name for a in site.anemometers]
         self.anemometer_name = anemometer if anemometer is not None else (names[0] if names else None)
-        self._anem_cache: dict[int, tuple[float, float]] = {}
         self._mean_cache: tuple[float, float] | None = None
 
     @classmethod
-    def for_scenario(cls, scenario, site, duration_s: float, begin_s: float = 0.0):
+    def for_scenario(cls, scenario, site, duration_s: float):
         """The wind field of a scenario: U10, direction, turbulence intensity and the wind seed.
 
-        The field's clock is SUMO's (``t_field = t_sumo``); it is synthesised up to the run's end."""
+        The field's clock is SUMO's (``t_field = t_sumo``). Its turbulence is synthesised for ``duration_s``
+        (the run's length from its start) and is periodic with that period, so a run starting from a warm
+        state at t_start sees one whole period over [t_start, end) without a repeat."""
         from ..wind.field import WindField
 
         w = scenario.wind
@@ -123,8 +124,6 @@ class FieldWind:
                           **turbulence_arguments(w.turbulence_intensity, w.speed_mps > 0))
         out = cls(field, site, anemometer=scenario.policy.anemometer)
         return out
-
-    time_offset_s = 0.0
 
     def _groups(self, cw_index):
         ci = np.asarray(cw_index, dtype=int).reshape(-1)
@@ -135,7 +134,7 @@ class FieldWind:
         x = np.asarray(chainage_m, dtype=float)
         h = np.asarray(height_m, dtype=float).reshape(-1)
         out = np.empty_like(x)
-        t = float(t_s) - self.time_offset_s
+        t = float(t_s)
         for c, rows in self._groups(cw_index):
             out[rows] = self.field.speed_mps(self.cw_names[c], x[rows], t, h[rows][:, None] if x.ndim == 2
                                              else h[rows])
@@ -146,37 +145,37 @@ class FieldWind:
         - points_behind_m``, NaN where a point is NaN) in one compiled pass over both carriageways (the
         coupling's hot path: no grouping, no masks, no temporaries)."""
         return self.field.body_point_speeds_mps(cw_index, chainage_m, points_behind_m,
-                                                float(t_s) - self.time_offset_s, height_m)
+                                                float(t_s), height_m)
 
     def local_mean_at_mps(self, cw_index, chainage_m, height_m, t_s=0.0):
         """:meth:`local_mean_mps` for a few positions (zone entries) in one compiled pass (same values but
         for log's last ulp; the numpy path costs ~50 us a call whatever the size)."""
         from ..wind.field import KIND_MEAN
 
-        return self.field.point_values_mps(KIND_MEAN, cw_index, chainage_m, height_m, float(t_s) - self.time_offset_s)
+        return self.field.point_values_mps(KIND_MEAN, cw_index, chainage_m, height_m, float(t_s))
 
     def local_gust_at_mps(self, cw_index, chainage_m, height_m, t_s=0.0):
         """:meth:`local_gust_mps` for a few positions (events that open), like :meth:`local_mean_at_mps`."""
         from ..wind.field import KIND_GUST
 
-        return self.field.point_values_mps(KIND_GUST, cw_index, chainage_m, height_m, float(t_s) - self.time_offset_s)
+        return self.field.point_values_mps(KIND_GUST, cw_index, chainage_m, height_m, float(t_s))
 
     def direction_deg(self, cw_index, chainage_m, t_s):
-        return np.full(np.shape(chainage_m), float(self.field.direction_from_deg(float(t_s) - self.time_offset_s)))
+        return np.full(np.shape(chainage_m), float(self.field.direction_from_deg(float(t_s))))
 
     def local_mean_mps(self, cw_index, chainage_m, height_m, t_s=0.0):
         x = np.asarray(chainage_m, dtype=float).reshape(-1)
         h = np.broadcast_to(np.asarray(height_m, dtype=float), x.shape)
         out = np.empty_like(x)
         for c, rows in self._groups(cw_index):
-            out[rows] = self.field.local_mean_mps(self.cw_names[c], x[rows], h[rows], float(t_s) - self.time_offset_s)
+            out[rows] = self.field.local_mean_mps(self.cw_names[c], x[rows], h[rows], float(t_s))
         return out
 
     def local_mean_key(self, t_s: float):
         """What :meth:`local_mean_mps` depends on at ``t_s`` besides position and height: the storm's U10
         and direction (``WindField.local_mean_mps`` reads the time only through them). Equal keys give
         equal local-mean tables, so the coupling rebuilds its tables only when the key changes."""
-        t = float(t_s) - self.time_offset_s
+        t = float(t_s)
         return (float(self.field.u10_mps(t)), float(self.field.direction_from_deg(t)))
 
     def local_gust_mps(self, cw_index, chainage_m, height_m, t_s=0.0):
@@ -187,7 +186,7 @@ class FieldWind:
         out = np.empty_like(x)
         for c, rows in self._groups(cw_index):
             out[rows] = self.field.expected_gust_mps(self.cw_names[c], x[rows], h[rows],
-                                                     float(t_s) - self.time_offset_s)
+                                                     float(t_s))
         return out
 
     def anemometer_reading(self, t_s: float) -> float:
@@ -195,7 +194,7 @@ class FieldWind:
         mean at the mast, without the turbulence's sampling noise): the label of events and exposure."""
         if self.anemometer_name is None:
             return float("nan")
-        t = float(t_s) - self.time_offset_s
+        t = float(t_s)
         # WindField.anemometer_mean_mps = (the mast's profile factor) x U10(t - GUST_WINDOW_S / 2): it reads
         # the time only through that U10, so an equal U10 gives the same reading (a steady storm: one call
         # per run instead of one per step)
@@ -204,24 +203,9 @@ class FieldWind:
             self._mean_cache = (key, float(self.field.anemometer_mean_mps(self.anemometer_name, t)))
         return self._mean_cache[1]
 
-    def anemometer_mean_and_gust(self, t_s: float) -> tuple[float, float]:
-        """What the mast reports at ``t_s`` (10-minute mean and 3-s gust over [t - 600, t]) from the
-        synthesised field (cached per whole second). Before t = 600 s the window is shortened to [0, t]
-        (the field is not defined before its start)."""
-        if self.anemometer_name is None:
-            return float("nan"), float("nan")
-        key = int(np.floor(t_s))
-        hit = self._anem_cache.get(key)
-        if hit is None:
-            t = float(key) - self.time_offset_s
-            window = min(600.0, max(t, 3.0 * self.field.dt_s))
-            hit = self.field.anemometer_reading(self.anemometer_name, max(t, window), window_s=window)
-            self._anem_cache = {key: hit}
-        return hit
-
     def describe(self) -> dict:
         f = self.field
         return {"model": "crosswind_traci.wind.field.WindField", "u10_mps": float(f.u10_mps(0.0)),
                 "direction_from_deg": float(f.direction_from_deg(0.0)),
                 "turbulence_intensity": float(f.turbulence_intensity), "turbulent": bool(f.turbulent),
-                "anemometer": self.anemometer_name, "time_offset_s": self.time_offset_s}
+                "anemometer": self.anemometer_name}
