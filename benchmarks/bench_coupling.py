@@ -43,30 +43,15 @@ def _one(kind: str, scenario: str, duration: float, out: str, queue) -> None:
     mode = "interactive" if kind in ("coupled_interactive", "plain_sublane") else "fast"
     if coupled:  # load the compiled kernels before the timed loop (numba caches them on disk)
         _load_kernels()
-    parts = _record_step_parts()
     res = run_scenario(sc, out, end_s=end, mode=mode, coupled=coupled, progress=False)
     info = res.info
+    step_s = float(sc.sumo_option_dict()["step-length"])
+    coupling = info.get("coupling", {})
     queue.put({"kind": kind, "loop_s": info["timings_s"]["loop_cpu"], "wall_s": info["timings_s"]["loop"], "vehicles_mean": info["vehicles_mean"],
-               "zone_vehicle_steps": info.get("coupling", {}).get("zone_vehicle_steps", 0),
-               "steps": info.get("coupling", {}).get("steps", int(round(duration / 0.1))),
+               "zone_vehicle_steps": coupling.get("zone_vehicle_steps", 0),
+               "steps": coupling.get("steps", int(round(duration / step_s))), "step_s": step_s,
                "coupling_s": info["timings_s"].get("coupling"), "physics_s": info["timings_s"].get("physics"),
-               "parts_s": parts, "complete": res.complete})
-
-
-def _record_step_parts() -> dict:
-    """A dict that receives the coupling's CPU time by part of its step (``StepTimings.parts``) when the
-    run finishes (run_scenario keeps the coupling object to itself)."""
-    from crosswind_traci.coupling import plugin
-
-    parts: dict = {}
-    finish = plugin.CrosswindCoupling.finish
-
-    def finish_and_record(self):
-        parts.update(self.timings.parts)
-        return finish(self)
-
-    plugin.CrosswindCoupling.finish = finish_and_record
-    return parts
+               "parts_s": coupling.get("step_parts_s", {}), "complete": res.complete})
 
 
 def _load_kernels() -> None:
@@ -75,17 +60,15 @@ def _load_kernels() -> None:
     ~0.3 s per process, a one-off that does not belong to the per-step cost."""
     import numpy as np
 
+    from crosswind_traci.network import load_network_site
     from crosswind_traci.physics import Fleet
-    from crosswind_traci.wind import field
+    from crosswind_traci.wind.field import WindField
 
     f = Fleet()
     s = f.add(["compact_car"], 25.0, trim_wind_speed_mps=5.0)
     f.advance(s, 0.1, np.array([25.0]), np.zeros((1, f.sample_points)), np.array([1.57]))
-    table = np.ones((2, 9))
-    field._body_point_speeds(np.zeros(1, np.int64), np.zeros(1), np.zeros((1, 1)), np.ones(1), table,
-                             np.zeros(1, np.int64), np.full(1, 2, np.int64), 1.0, 1.0, 0.1, 0.0, 1.0, 1.0,
-                             0.1, np.zeros(2), np.zeros(2), 0.0, 0.0, 5.0, True, np.empty((1, 1)),
-                             field.KIND_SPEED, 0.0)
+    track = WindField(load_network_site("test_track"), u10_mps=10.0, direction_from_deg=0.0, duration_s=2.0)
+    track.body_point_speeds_mps(np.zeros(1, np.int64), np.array([50.0]), np.zeros((1, 1)), 0.1, np.ones(1))
 
 
 def run(kind: str, scenario: str, duration: float, out: str) -> dict:
@@ -121,7 +104,7 @@ def main(argv=None) -> int:
         "vehicles_in_zones_mean": fast["zone_vehicle_steps"] / max(1, fast["steps"]),
         "vehicles_mean": plain["vehicles_mean"],
     }
-    steps = args.duration / 0.1
+    steps = args.duration / plain["step_s"]
 
     def per_vehicle_step(r):
         return r["loop_s"] / max(1.0, r["vehicles_mean"] * steps)

@@ -350,7 +350,8 @@ def run_scenario(path_or_config, out_dir, *, end_s: float | None = None, seed: i
                             "steps": coupling.timings.calls,
                             "overhead_us_per_zone_vehicle_step": coupling.overhead_us_per_zone_vehicle_step(),
                             "untrimmed_entries": coupling.untrimmed_entries,
-                            "lane_changes_in_zones": dict(coupling.lane_changes)}
+                            "lane_changes_in_zones": dict(coupling.lane_changes),
+                            "step_parts_s": dict(coupling.timings.parts)}
         if hasattr(wind, "describe"):
             info["wind"] = wind.describe()
     if policy is not None:
