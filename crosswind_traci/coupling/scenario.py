@@ -92,6 +92,7 @@ class ThresholdRule:
 
     threshold_mps: float
     release_mps: float
+    #: assumption: one 10-minute averaging window, so a rule does not flicker with the reading it acts on
     min_duration_s: float = 600.0
     speed_kmh: float | None = None  # speed limits
     classes: tuple[str, ...] = ()  # bans
@@ -99,6 +100,8 @@ class ThresholdRule:
 
 @dataclass(frozen=True)
 class ClosureRule(ThresholdRule):
+    #: assumption: a detour over the parallel local road of a mountain expressway (no site data); the
+    #: studies set their own. The delay is recorded, the detour itself is not simulated.
     detour_length_m: float = 10_000.0
     detour_delay_s: float = 600.0
 
@@ -107,8 +110,8 @@ class ClosureRule(ThresholdRule):
 class PolicyConfig:
     anemometer: str | None = None  # site anemometer id; None: the first one of the site
     reading: str = "mean"  # "mean" (10-min mean) or "gust" (3-s gust)
-    averaging_s: float = 600.0
-    lag_s: float = 60.0
+    averaging_s: float = 600.0  # GLOSSARY: thresholds refer to the 10-minute mean
+    lag_s: float = 60.0  # assumption: one minute from the mast to the operator's sign or barrier
     speed_limits: tuple[ThresholdRule, ...] = ()
     bans: tuple[ThresholdRule, ...] = ()
     closure: ClosureRule | None = None

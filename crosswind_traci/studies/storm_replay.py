@@ -18,7 +18,10 @@ scale by C: each 10-minute window lasts 600/C s, and the rule's averaging, lag a
 divided by C too, so the sequence of actions is the storm's. What is not compressed: the turbulence (its
 spectrum and the vehicles' response are physical) and the traffic (a vehicle crosses the road in ~8 min
 whatever C is). So the number of events per storm is that of a storm 1/C as long; per-hour rates under each
-rule state are not affected. ``compression = 1`` is the full-length storm (README gives the command).
+rule state are not affected. One thing compression does change: the rule averages the turbulent reading
+over 600/C s instead of 600 s, so its sampling noise grows by ~sqrt(C) (at Iu 0.15 and 25 m/s roughly
+0.3 m/s for a 10-minute mean, 1 m/s for a 60-s one, C = 10): rules trigger a little earlier and flicker
+more than in the real storm. ``compression = 1`` is the full-length storm (README gives the command).
 
 The timeline (:func:`rule_intervals`, :func:`align_events`, :func:`regime_summary`) places every event in the
 rule state in force at its start time (open, speed limit, ban, closed; after the last reopening) and gives
