@@ -33,6 +33,8 @@ from typing import ClassVar
 import numpy as np
 
 from ..errors import ConfigError
+from ..wind.modifiers import SHELTER_KINDS  # one definition: the kinds whose wind is shelter_factor x open road
+from ..wind.profile import check_roughness  # one z0 range for the site file and the wind field
 
 __all__ = [
     "FEATURE_KINDS",
@@ -481,13 +483,12 @@ class Cutting(Feature):
     ``length_m``, with linear transitions of ``transition_m`` at both ends.
 
     Defaults: ``shelter_factor`` = 0.5 (assumption: a cutting deeper than the vehicles, wind across the
-    road; no source value at hand); ``depth_m`` = 8 m (assumption); ``transition_m`` = 50 m
-    (assumption). Extent: [start - transition, start + length + transition].
+    road; no source value at hand); ``transition_m`` = 50 m (assumption).
+    Extent: [start - transition, start + length + transition].
     """
 
     KIND: ClassVar[str] = "cutting"
     shelter_factor: float = 0.5
-    depth_m: float = 8.0
     transition_m: float = 50.0
 
     extent = staticmethod(_extent_with_transitions)
@@ -540,7 +541,6 @@ _PARAM_RANGES: dict[str, tuple[float | None, float | None]] = {
     "speed_up_factor": (1.0, 3.0),
     "transition_m": (0.0, None),
     "shelter_factor": (0.0, 1.0),
-    "depth_m": (0.0, None),
     "height_m": (0.0, None),
     "porosity": (0.0, 1.0),
     "recovery_length_m": (0.0, None),
@@ -590,6 +590,9 @@ class ExposureSection:
 
 
 EXPOSURE_KINDS = ("at_grade", "embankment", "bridge_deck", "cutting", "tunnel", "viaduct")
+#: an anemometer's ``exposure``: a road exposure kind, or "open" for a mast in open terrain beside the road
+#: (not on a road section; the site files use it for the plain and test-track masts)
+ANEMOMETER_EXPOSURES = EXPOSURE_KINDS + ("open",)
 
 
 @dataclass(frozen=True)
@@ -927,10 +930,6 @@ def with_features(site: Site, tables: list[dict], source: str = "override") -> S
     return dataclasses.replace(site, features=tuple(features))
 
 
-#: feature kinds whose wind is ``shelter_factor`` x the open-road wind (scaled by :func:`scale_shelter`)
-SHELTER_KINDS = ("barrier", "cutting")
-
-
 def scale_shelter(site: Site, factor: float) -> Site:
     """A copy of ``site`` with every barrier's and cutting's ``shelter_factor`` x ``factor``, capped at 1.
 
@@ -1029,6 +1028,8 @@ def load_site(path: str | Path, net_file: str | Path | None = None) -> Site:
         if height <= 0:
             raise ConfigError(f"{where}.height_m", height, "> 0 m (above the road)", file)
         exposure = _str(t, "exposure", where, file, required=True)
+        if exposure not in ANEMOMETER_EXPOSURES:
+            raise ConfigError(f"{where}.exposure", exposure, f"one of {list(ANEMOMETER_EXPOSURES)}", file)
         x, y = cw.xy_m(c)
         anemometers.append(Anemometer(aname, cw_name, c, float(cw.chainage_to_station(c)), edge, pos,
                                       height, exposure, float(x), float(y)))
@@ -1052,9 +1053,8 @@ def load_site(path: str | Path, net_file: str | Path | None = None) -> Site:
 
     ex = doc.get("exposure", {})
     _check_keys(ex, {"roughness_length_m", "section", "note", "source"}, "exposure", file)
-    z0 = _num(ex, "roughness_length_m", "exposure", file, required=True)
-    if not (1e-4 <= z0 <= 2.0):
-        raise ConfigError("exposure.roughness_length_m", z0, "0.0001 .. 2.0 m", file)
+    z0 = check_roughness(_num(ex, "roughness_length_m", "exposure", file, required=True),
+                         "exposure.roughness_length_m", file)
     sections = []
     for i, t in enumerate(ex.get("section", [])):
         where = f"exposure.section[{i}]"

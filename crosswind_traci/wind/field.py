@@ -36,13 +36,14 @@ from .profile import (
     GUST_WINDOW_S,
     check_roughness,
     minimum_height_m,
+    moving_average_max,
     roughness_factor,
     terrain_factor,
     terrain_turbulence_intensity,
     wieringa_peak_term,
 )
 from .spectra import DAVENPORT_DECAY, check_spectrum, default_length_scale_m
-from .storm import StormSeries, steady_storm
+from .storm import MAX_MEAN_SPEED_MPS, StormSeries, steady_storm
 from .turbulence import (
     MAX_SPACING_M,
     _finite,
@@ -58,6 +59,11 @@ TABLE_STEP_M = 0.25
 #: largest gap [m] between a tunnel's end (entrance + length) and the next exit portal that is closed
 #: (calm): junction-internal lanes between a tunnel edge and the next edge are that short
 TUNNEL_GAP_TOLERANCE_M = 5.0
+
+#: longest synthesised turbulence period [s]; a longer run repeats it. A memory bound: the whole 12.6 km
+#: expressway at 5 m (2521 stations) and 0.1 s (36000 steps) is 36000 x 2521 float16 values x 2 B =
+#: 182 MB (tests/wind/test_wind_field.py checks the size)
+MAX_TURBULENCE_PERIOD_S = 3600.0
 
 #: what the compiled sampler ``_body_point_speeds`` evaluates
 KIND_SPEED, KIND_MEAN, KIND_GUST = 0, 1, 2
@@ -82,7 +88,8 @@ class WindField:
         The run's seed; the turbulence's generator is derived from it with the key "turbulence".
     duration_s : float
         Simulated duration; the turbulence is synthesised for ``turbulence_period_s`` (default the
-        duration, at most 3600 s) and repeats after it (the storm's mean does not).
+        duration, at most ``MAX_TURBULENCE_PERIOD_S`` = 3600 s) and repeats after it (the storm's mean
+        does not).
     storm : StormSeries, optional
         10-minute means of U10 and direction over time (overrides u10_mps / direction_from_deg).
     dt_s, spacing_m : float
@@ -121,7 +128,7 @@ class WindField:
             if u10_mps is None or direction_from_deg is None:
                 raise ConfigError("wind", (u10_mps, direction_from_deg),
                                   "u10_mps and direction_from_deg, or a storm series")
-            u10 = _finite("u10_mps", u10_mps, 0.0, strictly=False, maximum=100.0)
+            u10 = _finite("u10_mps", u10_mps, 0.0, strictly=False, maximum=MAX_MEAN_SPEED_MPS)
             direction = _finite("direction_from_deg", direction_from_deg)
             storm = steady_storm(u10, direction % 360.0)
         self.storm = storm
@@ -137,7 +144,8 @@ class WindField:
         self.sigma_per_u10 = self.turbulence_intensity * float(roughness_factor(10.0, z0))
         self.duration_s = _finite("duration_s", duration_s, 0.0)
         self.dt_s = _finite("dt_s", dt_s, 0.0, maximum=1.0)
-        spacing = _finite("spacing_m", spacing_m, 0.0, maximum=MAX_SPACING_M * 4)
+        # at most the 5 m of issue 3 (MAX_SPACING_M): nothing uses a coarser grid
+        spacing = _finite("spacing_m", spacing_m, 0.0, maximum=MAX_SPACING_M)
         self.spectrum = check_spectrum(spectrum)
         self.turbulence_height_m = _finite("turbulence_height_m", turbulence_height_m, 0.0)
         length = default_length_scale_m(self.turbulence_height_m, self.spectrum) if length_scale_m is None \
@@ -152,7 +160,7 @@ class WindField:
         n_x = max(2, int(np.ceil((hi - lo) / spacing - 1e-9)) + 1)
         self.station_origin_m = lo
         self.spacing_m = (hi - lo) / (n_x - 1) if hi > lo else spacing
-        period = min(self.duration_s, 3600.0) if turbulence_period_s is None else _finite(
+        period = min(self.duration_s, MAX_TURBULENCE_PERIOD_S) if turbulence_period_s is None else _finite(
             "turbulence_period_s", turbulence_period_s, 0.0)
         self.n_times = max(2, int(np.ceil(period / self.dt_s - 1e-9)))
         self.period_s = self.n_times * self.dt_s
@@ -187,11 +195,7 @@ class WindField:
         above the ground (mast height plus the road's height there). Other arguments as the constructor."""
         from .storm import storm_from_anemometer
 
-        mast = next((a for a in site.anemometers if a.name == anemometer), None)
-        if mast is None:
-            raise ConfigError("anemometer", anemometer, " or ".join(a.name for a in site.anemometers) or "none",
-                              getattr(site, "file", None))
-        height = float(site.exposure.road_height_m(mast.station_m)) + mast.height_m
+        _, height = _mast(site, anemometer)
         storm = storm_from_anemometer(record, height, site.exposure.roughness_length_m)
         return cls(site, storm=storm, **kwargs)
 
@@ -417,10 +421,8 @@ class WindField:
             n_avg = max(1, int(round(averaging_s / self.dt_s)))
             n_windows = max(1, n_t // per_window)
             out = np.empty((n_windows, n_x))
-            for k in range(n_windows):
-                block = self._field[k * per_window:(k + 1) * per_window].astype(np.float64)
-                c = np.concatenate([np.zeros((1, n_x)), np.cumsum(block, axis=0)], axis=0)
-                out[k] = ((c[n_avg:] - c[:-n_avg]) / n_avg).max(axis=0)
+            for k in range(n_windows):  # a window at a time: float64 copies of one window only
+                out[k] = moving_average_max(self._field[k * per_window:(k + 1) * per_window], n_avg)
             self._gust_cache[key] = out
         return self._gust_cache[key]
 
@@ -450,8 +452,7 @@ class WindField:
         [t - 600 s, t] (GLOSSARY "anemometer reading"): the wind at its station and height above the
         road, over the road's height (deck), without feature factors (a mast above barriers, at an
         exposed point: assumption), sampled every dt_s from the synthesised field."""
-        anemometer = self._anemometer(name)
-        z = float(self.site.exposure.road_height_m(anemometer.station_m)) + anemometer.height_m
+        anemometer, z = _mast(self.site, name)
         profile = float(roughness_factor(z, self.roughness_length_m))
         window = _finite("window_s", window_s, 0.0)
         n_samples = max(1, int(round(window / self.dt_s)))
@@ -461,28 +462,30 @@ class WindField:
         speed = np.maximum(u10 * (profile + self.sigma_per_u10 * g), 0.0)
         # a window shorter than the gust's 3 s: the gust is the window's mean
         n_avg = min(n_samples, max(1, int(round(GUST_AVERAGING_S / self.dt_s))))
-        c = np.concatenate([[0.0], np.cumsum(speed)])
-        gust = float(((c[n_avg:] - c[:-n_avg]) / n_avg).max())
+        gust = float(moving_average_max(speed, n_avg))
         return float(speed.mean()), gust
 
     def anemometer_mean_mps(self, name: str, t_s):
         """The anemometer's expected 10-minute mean [m/s] for the window ending at ``t_s`` (the storm's
         mean without the turbulence; vectorised over ``t_s``)."""
-        anemometer = self._anemometer(name)
-        z = float(self.site.exposure.road_height_m(anemometer.station_m)) + anemometer.height_m
+        _, z = _mast(self.site, name)
         return float(roughness_factor(z, self.roughness_length_m)) * self.storm.u10_at(
             np.asarray(t_s, float) - GUST_WINDOW_S / 2.0)
-
-    def _anemometer(self, name):
-        for anemometer in self.site.anemometers:
-            if anemometer.name == name:
-                return anemometer
-        raise ConfigError("anemometer", name, " or ".join(a.name for a in self.site.anemometers) or "none on site")
 
     @property
     def memory_bytes(self) -> int:
         """Memory of the stored turbulence field [bytes]."""
         return int(self._field.nbytes)
+
+
+def _mast(site, name):
+    """(anemometer ``name`` of the site, its height above the ground [m]: mast height plus the road's
+    height at its station, e.g. on a bridge deck): the one lookup for the field's anemometer methods."""
+    anemometer = next((a for a in site.anemometers if a.name == name), None)
+    if anemometer is None:
+        raise ConfigError("anemometer", name, " or ".join(a.name for a in site.anemometers) or "none on site",
+                          getattr(site, "file", None))
+    return anemometer, float(site.exposure.road_height_m(anemometer.station_m)) + anemometer.height_m
 
 
 def _body_point_speeds(cw, chain, points, height, table, t_off, t_len, k_r, z_min, z0, sin_d, cos_d, u10,

@@ -5,7 +5,8 @@ by which the feature multiplies the open-road wind (mean and turbulence alike) a
 from the feature. Chainage is along the carriageway the feature belongs to (GLOSSARY.md), in the
 direction of travel.
 
-How factors combine (:func:`combine_factors`): tunnels multiply (calm inside); shelters (barriers,
+How factors combine (``WindField._build_table`` and ``_factor`` in crosswind_traci/wind/field.py apply
+this; there is no separate combining function here): tunnels multiply (calm inside); shelters (barriers,
 cuttings) do not stack -- the strongest one applies (min); speed-ups and wakes (valley gaps, tower wakes)
 multiply. A barrier in a valley gap therefore gives speed_up x shelter behind it and the full speed-up
 in its gaps.
@@ -147,7 +148,8 @@ def direction_weight(wind_from_deg, road_heading_deg):
     return np.abs(np.sin(np.radians(np.asarray(wind_from_deg, float) - np.asarray(road_heading_deg, float))))
 
 
-#: feature kinds by how they combine
+#: feature kinds by how they combine (SHELTER_KINDS: wind = shelter_factor x the open-road wind; also
+#: what network.site.scale_shelter scales)
 TUNNEL_KINDS = ("tunnel_exit", "tunnel_entrance")
 SHELTER_KINDS = ("barrier", "cutting")
 MULTIPLYING_KINDS = ("valley_gap", "bridge_tower")
@@ -180,21 +182,3 @@ def feature_factor(feature, chainage_m, height_m=None):
             shelter = barrier_shelter_at_height(shelter, feature.height_m, height_m)
         return barrier_factor(x, feature.chainage_m, feature.length_m, shelter, feature.recovery_length_m)
     return np.ones(x.shape)
-
-
-def combine_factors(features, chainage_m, height_m=None):
-    """(tunnel factor, other features' factor) at chainages: tunnels multiply; shelters take the min;
-    valley gaps and tower wakes multiply (module docstring). The second factor is the one that
-    :func:`direction_weight` scales."""
-    x = np.asarray(chainage_m, float)
-    tunnel = np.ones(x.shape)
-    shelter = np.ones(x.shape)
-    other = np.ones(x.shape)
-    for feature in features:
-        if feature.kind in TUNNEL_KINDS:
-            tunnel = tunnel * feature_factor(feature, x)
-        elif feature.kind in SHELTER_KINDS:
-            shelter = np.minimum(shelter, feature_factor(feature, x, height_m))
-        elif feature.kind in MULTIPLYING_KINDS:
-            other = other * feature_factor(feature, x)
-    return tunnel, shelter * other

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConfigError
-from .profile import roughness_factor
+from .profile import GUST_WINDOW_S, roughness_factor
 
 CSV_COLUMNS = ("time", "mean", "gust", "direction")
 
@@ -238,7 +238,7 @@ def _is_float(text: str) -> bool:
 
 
 def storm_from_anemometer(record: AnemometerRecord, height_above_ground_m: float, roughness_length_m: float,
-                          window_s: float = 600.0) -> StormSeries:
+                          window_s: float = GUST_WINDOW_S) -> StormSeries:
     """U10 from an anemometer's 10-minute means: U10 = mean / c_r(z) (EN 1991-1-4 profile,
     :mod:`crosswind_traci.wind.profile`) at the anemometer's height above the ground (mast height plus
     the road's height, e.g. on a bridge deck). The record's times are taken as window ends (the usual

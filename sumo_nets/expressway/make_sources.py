@@ -26,11 +26,12 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 
-LANE_WIDTH_M = 3.6          # Japanese expressway standard lane width
+# seed paper (Maruyama & Yamazaki 2006, on Fig. 12): "In Japan, the width of a single lane of expressways is 3.6 m"
+LANE_WIDTH_M = 3.6
 MEDIAN_M = 3.0              # assumption: narrow median with a guard rail
 MAIN_SPEED_MPS = 100 / 3.6  # 100 km/h
 RAMP_SPEED_MPS = 60 / 3.6   # ramp design speed 60 km/h (assumption; Japanese IC ramps 40-60 km/h)
-LOCAL_SPEED_MPS = 60 / 3.6
+LOCAL_SPEED_MPS = 60 / 3.6  # assumption: Japan's 60 km/h limit on general roads without signs (diverted traffic only)
 
 # (station_start, station_end, signed radius [m]; + = curving left, None = straight)
 ALIGNMENT = [
@@ -130,7 +131,6 @@ def main() -> None:
         x, y = offset_point(ic_s, sign * 900.0)
         nodes.append(f'    <node id="local_{side}_end" x="{x:.2f}" y="{y:.2f}" type="priority"/>')
     # EB off-ramp: diverges at 9450 on the left (north), curves out to IC_north
-    ramp_out = cw_offset + 1.5 * LANE_WIDTH_M
     def ramp(s_from, s_to, off_from, off_to, n=8):
         # a smooth S between the carriageway (at s_from, off_from) and the IC node (at s_to, off_to)
         pts = []
@@ -143,12 +143,11 @@ def main() -> None:
     edges.append(f'    <edge id="EB_off_ramp" from="EB_n9450" to="IC_north" type="ramp" '
                  f'shape="{fmt(ramp(9450, ic_s - 20, cw_offset, 180.0))}"/>')
     edges.append(f'    <edge id="EB_on_ramp" from="IC_north" to="EB_n9950" type="ramp" '
-                 f'shape="{fmt(ramp(ic_s + 20, 9950, 180.0, cw_offset)[::1])}"/>')
+                 f'shape="{fmt(ramp(ic_s + 20, 9950, 180.0, cw_offset))}"/>')
     edges.append(f'    <edge id="WB_off_ramp" from="WB_n9950" to="IC_south" type="ramp" '
                  f'shape="{fmt(ramp(9950, ic_s + 20, -cw_offset, -180.0))}"/>')
     edges.append(f'    <edge id="WB_on_ramp" from="IC_south" to="WB_n9450" type="ramp" '
                  f'shape="{fmt(ramp(ic_s - 20, 9450, -180.0, -cw_offset))}"/>')
-    del ramp_out
     # local road: local_north_end - IC_north - (over the expressway) - IC_south - local_south_end
     for a, b, eid in (("local_north_end", "IC_north", "local_north_in"), ("IC_north", "local_north_end", "local_north_out"),
                       ("local_south_end", "IC_south", "local_south_in"), ("IC_south", "local_south_end", "local_south_out"),
@@ -175,6 +174,7 @@ def main() -> None:
         f'    <type id="main" numLanes="2" speed="{MAIN_SPEED_MPS:.3f}" width="{LANE_WIDTH_M}" priority="13" spreadType="center" oneway="true"/>\n'
         f'    <type id="main3" numLanes="3" speed="{MAIN_SPEED_MPS:.3f}" width="{LANE_WIDTH_M}" priority="13" spreadType="center" oneway="true"/>\n'
         f'    <type id="ramp" numLanes="1" speed="{RAMP_SPEED_MPS:.3f}" width="{LANE_WIDTH_M}" priority="12" spreadType="center" oneway="true"/>\n'
+        # assumption: local-road lanes narrower than the expressway's 3.6 m (3.25 m, mid of the usual 3-3.5 m)
         f'    <type id="local" numLanes="1" speed="{LOCAL_SPEED_MPS:.3f}" width="3.25" priority="5" oneway="false"/>\n'
         "</types>\n"
     )

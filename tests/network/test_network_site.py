@@ -203,6 +203,16 @@ def test_bad_site_file_gives_config_error_naming_file_feature_field(tmp_path, ca
     assert err.field.endswith("." + field), err.field
 
 
+def test_unknown_anemometer_exposure_is_a_config_error(tmp_path):
+    """An anemometer's exposure must be a road exposure kind or "open"; a typo names file, field, allowed."""
+    path = _bad_site(tmp_path, _replace_in_feature("plain_east", 'exposure = "open"', 'exposure = "opne"'))
+    with pytest.raises(ConfigError) as info:
+        load_site(path)
+    err = info.value
+    assert str(path) in str(err) and "(plain_east)" in err.field and err.field.endswith(".exposure")
+    assert err.value == "opne" and "'open'" in err.allowed and "'bridge_deck'" in err.allowed
+
+
 def test_missing_network_file_is_a_config_error(tmp_path):
     path = tmp_path / "s.site.toml"
     path.write_text(site_file("test_track").read_text().replace("test_track.net.xml", "nowhere.net.xml"))
@@ -304,7 +314,7 @@ def test_scale_shelter_changes_the_local_mean_wind_behind_barriers_by_the_factor
         # |sin(wind - heading)| is 1 - O(1e-4) there rather than 1 (cutting_EB: 0.80004)
         assert ratio == pytest.approx(factor, abs=5e-4), f0.name
         checked += f0.kind == "barrier"
-    assert checked >= 3  # the expressway's three valley barriers
+    assert checked == sum(f.kind == "barrier" for f in expressway.features)  # every barrier was compared
     # outside every shelter the wind is the same: the tunnel-free start of the eastbound carriageway
     w0, w1 = fields(0.0)
     x = np.array([10.0, 50.0])

@@ -1,6 +1,5 @@
 """The networks in real SUMO (libsumo): load, lane widths, left-hand driving, peak demand, rebuild
 (issue 3, section 3)."""
-import math
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -195,13 +194,14 @@ def test_fcd_output_filter_shapes_uses_the_gust_zone_polygons(tmp_path):
     eb = site.carriageway("EB")
     exit_west = site.features_on("EB", "tunnel_exit")[0].chainage_m
     entrance_east = [f for f in site.features_on("EB", "tunnel_entrance")][1].chainage_m
-    lanes = [v.get("lane") for v in ET.parse(fcd).getroot().iter("vehicle")]
-    assert len(lanes) > 50
-    for lane in lanes:
-        edge = lane.rpartition("_")[0]
-        c0 = eb.edge_pos_to_chainage(edge, 0.0)
-        assert exit_west - 20.0 <= c0 <= entrance_east + 20.0, lane
-    assert math.isfinite(exit_west)
+    rows = list(ET.parse(fcd).getroot().iter("vehicle"))
+    assert len(rows) > 50
+    for v in rows:
+        # each row's own position (the front bumper), not its edge's start: the zone's ends cut across edges;
+        # 1 m for the polygon's straight chords and the 0.01 m rounding of its vertices and of FCD positions
+        lane = v.get("lane")
+        c = eb.edge_pos_to_chainage(lane.rpartition("_")[0], float(v.get("pos")))
+        assert exit_west - 1.0 <= c <= entrance_east + 1.0, (lane, v.get("pos"), c)
 
 
 def test_interchange_lets_a_closure_send_traffic_off(libsumo):

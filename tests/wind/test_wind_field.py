@@ -1,7 +1,5 @@
 """The site's WindField on B's networks: vectorisation, one field for both carriageways, features through
-the field (tunnels, barrier shelter and gap, direction), deck height, storms, gusts, anemometers, cost."""
-import time
-
+the field (tunnels, barrier shelter and gap, direction), deck height, storms, gusts, anemometers, grid memory."""
 import numpy as np
 import pytest
 
@@ -98,6 +96,27 @@ def test_barrier_shelter_and_gap_through_the_field(site):
     assert wind.feature_factor("EB", end, 1.5) == pytest.approx(1.3, rel=1e-4)  # 0.25 m table
     # a vehicle taller than twice the barrier sees no shelter
     assert wind.feature_factor("EB", middle, 2.0 * first.height_m) == pytest.approx(1.3, rel=1e-9)
+
+
+def test_shelters_do_not_stack_the_strongest_applies(site):
+    """Combination rule through the field (crosswind_traci.wind.modifiers docstring): barriers placed
+    inside the cutting give min(barrier shelter, cutting shelter) with the wind square to the road, not
+    the product -- a stronger barrier wins (0.3, not 0.3 x 0.5), a weaker one changes nothing (0.5)."""
+    from crosswind_traci.network.site import with_features
+
+    cutting = _feature(site, "cutting_EB")
+    strong = {"name": "strong", "kind": "barrier", "carriageway": "EB", "chainage_m": cutting.chainage_m + 100.0,
+              "length_m": 200.0, "shelter_factor": 0.3}
+    weak = {"name": "weak", "kind": "barrier", "carriageway": "EB", "chainage_m": cutting.chainage_m + 400.0,
+            "length_m": 300.0, "shelter_factor": 0.8}
+    sheltered = with_features(site, [strong, weak], source="test")
+    cw = sheltered.carriageway("EB")
+    for table in (strong, weak):
+        middle = table["chainage_m"] + table["length_m"] / 2
+        heading = float(cw.heading_deg(middle))
+        wind = WindField(sheltered, u10_mps=20.0, direction_from_deg=(heading + 90.0) % 360, turbulence=False)
+        assert wind.feature_factor("EB", middle, 1.5) == pytest.approx(
+            min(table["shelter_factor"], cutting.shelter_factor), rel=1e-9)
 
 
 def test_features_act_on_the_crosswind_only_but_tunnels_always(site):
@@ -223,26 +242,12 @@ def test_unknown_carriageway(wind):
     assert info.value.field == "carriageway"
 
 
-def test_per_step_cost_is_small(wind):
-    """D calls speed_mps every 0.1 s for all vehicles in gust zones: 300 vehicles x 8 body points."""
-    rng = np.random.default_rng(1)
-    chainage = rng.uniform(0.0, 12500.0, (300, 1)) - np.linspace(0.0, 10.0, 8)
-    height = rng.uniform(1.0, 3.0, 300)
-    start = time.perf_counter()
-    for k in range(200):
-        wind.speed_mps("WB", chainage, 0.1 * k, height)
-    per_call_s = (time.perf_counter() - start) / 200
-    assert per_call_s < 5e-3  # measured ~0.4 ms on 2 cores
-
-
-def test_full_road_one_hour_costs_seconds(site):
-    """The whole 12.6 km expressway over an hour at 5 m x 0.1 s (issue 3: seconds, not minutes)."""
-    start = time.perf_counter()
+def test_full_road_one_hour_grid_and_memory(site):
+    """The whole 12.6 km expressway over an hour at 5 m x 0.1 s: grid size and float16 memory (issue 3).
+    Speed is measured by benchmarks, not asserted here (project rule: no timed tests)."""
     wind = WindField(site, u10_mps=20.0, direction_from_deg=0.0, seed=2, duration_s=3600.0)
-    elapsed = time.perf_counter() - start
     assert wind._field.shape == (36000, 2521) and wind.spacing_m <= 5.0 and wind.dt_s <= 0.1
     assert wind.memory_bytes == 36000 * 2521 * 2  # float16: 182 MB
-    assert elapsed < 30.0  # measured ~5 s on 2 cores
 
 
 def test_anemometer_reading_over_a_window_shorter_than_the_gust(site, wind):

@@ -1,6 +1,6 @@
 """Local modifiers: Eq. (12) ramps exact, barrier shelter and recovery, tower wake depth and width,
-valley / cutting plateaus, direction weighting, and the same through the WindField on a site."""
-from types import SimpleNamespace
+valley / cutting plateaus, direction weighting. How the factors combine is tested through the WindField on
+a site (tests/wind/test_wind_field.py)."""
 
 import numpy as np
 import pytest
@@ -9,7 +9,6 @@ from crosswind_traci.wind.idealised import cosine_gust
 from crosswind_traci.wind.modifiers import (
     barrier_factor,
     barrier_shelter_at_height,
-    combine_factors,
     cutting_shelter_factor,
     direction_weight,
     eq12_fall,
@@ -114,16 +113,3 @@ def test_direction_weight():
     assert direction_weight(90.0, 90.0) == pytest.approx(0.0, abs=1e-12)  # headwind
     assert direction_weight(270.0, 90.0) == pytest.approx(0.0, abs=1e-12)  # tailwind
     assert direction_weight(45.0, 90.0) == pytest.approx(np.sqrt(0.5))
-
-
-def test_combination_rules():
-    barrier = SimpleNamespace(kind="barrier", chainage_m=0.0, length_m=300.0, shelter_factor=0.5,
-                              recovery_length_m=30.0, height_m=3.0)
-    cutting = SimpleNamespace(kind="cutting", chainage_m=100.0, length_m=500.0, shelter_factor=0.6,
-                              transition_m=0.0)
-    valley = SimpleNamespace(kind="valley_gap", chainage_m=-100.0, length_m=1000.0, speed_up_factor=1.3,
-                             transition_m=0.0)
-    tunnel, other = combine_factors([barrier, cutting, valley], np.array([50.0, 150.0, 400.0]))
-    np.testing.assert_allclose(tunnel, 1.0)
-    # shelters: the strongest applies (not the product); speed-ups multiply
-    np.testing.assert_allclose(other, [0.5 * 1.3, 0.5 * 1.3, 0.6 * 1.3])

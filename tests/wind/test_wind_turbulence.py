@@ -21,6 +21,8 @@ from crosswind_traci.wind.spectra import (
 )
 from crosswind_traci.wind.turbulence import (
     MAX_SPACING_M,
+    _embedding_size,
+    _sqrt_embedding_eigenvalues,
     embedding_eigenvalues,
     regular_grid,
     synthesise_normalised_grid,
@@ -200,6 +202,22 @@ def test_embedding_eigenvalues_are_the_dft_of_the_wrapped_correlation_and_nonneg
     wrapped = rho ** np.minimum(lag, size - lag)
     np.testing.assert_allclose(embedding_eigenvalues(rho, size), np.fft.fft(wrapped).real, rtol=1e-9, atol=1e-9)
     assert np.all(embedding_eigenvalues(rho, size) >= 0.0)
+
+
+@pytest.mark.parametrize("m", [_embedding_size(301), _embedding_size(2521)])  # 600, 5040: 1.5 km and 12.6 km at 5 m
+def test_float32_sqrt_eigenvalues_used_by_the_synthesis_match_the_closed_form(m):
+    """The synthesis multiplies by the float32 :func:`_sqrt_embedding_eigenvalues`, built as in
+    synthesise_normalised_grid; squared, it is the float64 closed form within float32 rounding (1e-4 of
+    the largest eigenvalue). rho < 1 only: the synthesis never passes the zero-frequency mode."""
+    rho = np.array([0.05, 0.6, 0.99, 0.99999])
+    k = np.arange(m)
+    sin2 = (np.sin(np.pi * k / m) ** 2).astype(np.float32)
+    sign = np.where(k % 2 == 0, 1.0, -1.0).astype(np.float32)
+    root = _sqrt_embedding_eigenvalues(rho, sin2, sign)
+    assert root.dtype == np.float32 and root.shape == (rho.size, m)
+    for row, r in zip(root, rho):
+        exact = embedding_eigenvalues(r, m)
+        np.testing.assert_allclose(row.astype(np.float64) ** 2, exact, atol=1e-4 * exact.max())
 
 
 def test_circulant_embedding_reproduces_the_davenport_correlation_exactly():
