@@ -104,6 +104,8 @@ class AeroCurves:
     rolling_moment_cg: np.ndarray
     lift: np.ndarray
     file: str = ""
+    #: the coefficient CSV the curves were read from (resolved ``aero.curve_file``)
+    curve_file: str = ""
 
     def table(self) -> np.ndarray:
         """(4, n) array for the kernel: Cy, Cn (c.g.), Cl (c.g.), CL on the uniform grid."""
@@ -315,7 +317,7 @@ def load_aero_curves(name: str, cg_from_front_m: float, cg_height_m: float) -> A
     return AeroCurves(name=str(a.get("name", name)), description=str(a.get("description", "")),
                       reference_area_m2=area, yaw_reference_length_m=ln, roll_reference_length_m=ll,
                       yaw_angle_deg=grid, side_force=cy, yaw_moment_cg=cn_cg, rolling_moment_cg=cl_cg,
-                      lift=cz, file=str(path))
+                      lift=cz, file=str(path), curve_file=str(csv_path))
 
 
 _VEHICLE_NUMBERS = dict(
@@ -392,8 +394,7 @@ def parameter_files(class_names=None) -> list[Path]:
         files.add(Path(vc.file))
         files.add(Path(vc.tire.file))
         files.add(Path(vc.aero.file))
-        doc = _read_toml(Path(vc.aero.file))
-        files.add(Path(vc.aero.file).parent / str(doc["aero"].get("curve_file", f"{name}.csv")))
+        files.add(Path(vc.aero.curve_file))
     files |= set((data_dir() / "drivers").glob("*.toml"))
     return sorted(files)
 

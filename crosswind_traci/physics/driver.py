@@ -90,7 +90,6 @@ class DriverParams:
         return (self.preview_time_s, self.sampling_period_s, self.gain_scale, self.trim_time_constant_s)
 
 
-@functools.lru_cache(maxsize=64)
 @functools.lru_cache(maxsize=None)
 def default_driver(vehicle: str | None = None) -> DriverParams:
     """The calibrated default driver (``data/drivers/yoshimoto_paper.toml``), or, given a vehicle class
@@ -165,17 +164,6 @@ class DriverPopulation:
         return [replace(b, preview_time_s=float(t), sampling_period_s=float(p), phase=float(min(ph, 0.999999)))
                 for t, p, ph in zip(tau, per, phase)]
 
-    def extremes(self, vehicle: str | None = None) -> list[DriverParams]:
-        """Corners and centre of the drawable (tau, T) box: where :func:`check_population` looks (the
-        margin is smooth in tau and T; a 3x3 grid covers the box)."""
-        b = self._base(vehicle)
-        out = []
-        for dt in (-1.0, 0.0, 1.0):
-            for dp in (-1.0, 0.0, 1.0):
-                out.append(replace(b, preview_time_s=b.preview_time_s + dt * self.preview_time_spread_s,
-                                   sampling_period_s=b.sampling_period_s + dp * self.sampling_period_spread_s))
-        return out
-
 
 # --------------------------------------------------------------------------------------------------
 # linearisation and gain margin
@@ -183,9 +171,13 @@ class DriverPopulation:
 _LOOP_STATES = (K.Y, K.PSI, K.V, K.R, K.PHI, K.P, K.DC, K.WC, K.Z)
 
 
-def _class_arrays(vehicle: VehicleClass):
+def _class_arrays(vehicle: VehicleClass, aero_scale: float = 1.0):
+    """The class's kernel rows; ``aero_scale`` multiplies its air density, i.e. every aerodynamic load
+    (as ``physics.perturb.perturbed_fleet`` does to a Fleet's class row)."""
     from .fleet import class_parameter_rows  # local import: fleet imports this module
-    return class_parameter_rows(vehicle)
+    cp, tp, aero, pts = class_parameter_rows(vehicle)
+    cp[K.CP_RHO] *= aero_scale
+    return cp, tp, aero, pts
 
 
 def _operating_point(vehicle: VehicleClass, speed_mps: float, driver: DriverParams, wind_mps: float,
@@ -208,12 +200,12 @@ def _operating_point(vehicle: VehicleClass, speed_mps: float, driver: DriverPara
 
 
 def linearise(vehicle: VehicleClass, speed_mps: float, driver: DriverParams | None = None,
-              wind_mps: float = 0.0, mu: float = 1.0):
+              wind_mps: float = 0.0, mu: float = 1.0, aero_scale: float = 1.0):
     """(A, B) of the continuous model about straight running (calm, or trimmed in a steady wind at 90
     deg), states ``_LOOP_STATES``, input the held rim force f [N]; central differences of the kernel's
-    right-hand side."""
+    right-hand side. ``aero_scale`` multiplies every aerodynamic load (``perturbed_fleet``)."""
     driver = default_driver() if driver is None else driver
-    cp, tp, aero, pts = _class_arrays(vehicle)
+    cp, tp, aero, pts = _class_arrays(vehicle, aero_scale)
     n_ratio = float(vehicle.steering.n_at(speed_mps))
     wind = np.full(64, float(wind_mps))
     s0, mem0, f0 = _operating_point(vehicle, speed_mps, driver, float(wind_mps), cp, tp, aero, pts)
@@ -238,8 +230,9 @@ def linearise(vehicle: VehicleClass, speed_mps: float, driver: DriverParams | No
     return a, b
 
 
-def _monodromy_parts(vehicle: VehicleClass, driver: DriverParams, speed_mps: float, wind_mps: float = 0.0):
-    a, b = linearise(vehicle, speed_mps, driver, wind_mps)
+def _monodromy_parts(vehicle: VehicleClass, driver: DriverParams, speed_mps: float, wind_mps: float = 0.0,
+                     aero_scale: float = 1.0):
+    a, b = linearise(vehicle, speed_mps, driver, wind_mps, aero_scale=aero_scale)
     use_trim = driver.trim_time_constant_s > 0
     if not use_trim:  # without the trim integral its state is not part of the loop (a free integrator)
         keep = [j for j, idx in enumerate(_LOOP_STATES) if idx != K.Z]
@@ -278,17 +271,18 @@ _BISECT = 24   # edge to ~1e-7 relative
 
 
 @functools.lru_cache(maxsize=8192)
-def _gain_margins_cached(vehicle_name: str, key: tuple, speed_kmh: float, wind_mps: float):
-    return _gain_margins(load_vehicle_class(vehicle_name), DriverParams(*key), speed_kmh, wind_mps)
+def _gain_margins_cached(vehicle_name: str, key: tuple, speed_kmh: float, wind_mps: float,
+                         aero_scale: float = 1.0):
+    return _gain_margins(load_vehicle_class(vehicle_name), DriverParams(*key), speed_kmh, wind_mps, aero_scale)
 
 
 def _gain_margins(vehicle: VehicleClass, driver: DriverParams, speed_kmh: float,
-                  wind_mps: float = 0.0) -> tuple[float, float]:
+                  wind_mps: float = 0.0, aero_scale: float = 1.0) -> tuple[float, float]:
     """(g_lo, g_hi): the interval of gain factors g on H in which the sampled loop is stable (spectral
     radius of Phi + g Gamma K < 1) that contains g = 1, or, if the loop is unstable at g = 1, the stable
     interval nearest to 1 (both ends > 1: the gain is too low; both < 1: too high); (nan, nan) if no
     factor in [0.01, 50] is stable. g_lo = 0 / g_hi = inf when stable to the end of the scan."""
-    phi, gam, k = _monodromy_parts(vehicle, driver, speed_kmh / 3.6, wind_mps)
+    phi, gam, k = _monodromy_parts(vehicle, driver, speed_kmh / 3.6, wind_mps, aero_scale)
     gk = np.outer(gam, k)
 
     def stable(g):
@@ -337,19 +331,20 @@ def _gain_margins(vehicle: VehicleClass, driver: DriverParams, speed_kmh: float,
 
 
 def gain_margins(vehicle: str | VehicleClass, driver: DriverParams | None = None, speed_kmh: float = 100.0,
-                 wind_mps: float = 0.0) -> tuple[float, float]:
+                 wind_mps: float = 0.0, aero_scale: float = 1.0) -> tuple[float, float]:
     """(lower, upper) gain margins of the driver-vehicle loop about straight running at ``speed_kmh`` (in
     calm air, or trimmed in a steady ``wind_mps`` at 90 deg), as factors: the loop is stable for gains
     H g with g in (1 / lower, upper). Both > 1: stable at its own gain with that headroom either way
     (lower = inf: no lower limit, e.g. without the trim integral). If the loop is unstable at its own
     gain, one of them is <= 1: upper <= 1 means the gain must fall by at least that factor, lower <= 1
     means it must rise by at least 1 / lower (the nearest stable interval); (0, 0) if no gain factor
-    in [0.01, 50] is stable."""
+    in [0.01, 50] is stable. ``aero_scale`` multiplies every aerodynamic load (``perturbed_fleet``)."""
     driver = default_driver() if driver is None else driver
     if isinstance(vehicle, str):
-        g_lo, g_hi = _gain_margins_cached(vehicle, driver.key(), float(speed_kmh), float(wind_mps))
+        g_lo, g_hi = _gain_margins_cached(vehicle, driver.key(), float(speed_kmh), float(wind_mps),
+                                          float(aero_scale))
     else:
-        g_lo, g_hi = _gain_margins(vehicle, driver, float(speed_kmh), float(wind_mps))
+        g_lo, g_hi = _gain_margins(vehicle, driver, float(speed_kmh), float(wind_mps), float(aero_scale))
     if not math.isfinite(g_lo) and not math.isfinite(g_hi):
         return 0.0, 0.0
     return (math.inf if g_lo == 0.0 else 1.0 / g_lo), g_hi
@@ -377,31 +372,34 @@ def margin_table(vehicle: str, driver: DriverParams | None = None, speeds_kmh=ST
 
 
 def margins_table(vehicle: str, driver: DriverParams | None = None, speeds_kmh=STABILITY_SPEEDS_KMH,
-                  wind_mps: float = 0.0) -> dict[int, tuple[float, float]]:
+                  wind_mps: float = 0.0, aero_scale: float = 1.0) -> dict[int, tuple[float, float]]:
     """(lower, upper) gain margins by speed [km/h] (:func:`gain_margins`); the driver is allowed where
     both exceed 1 at every speed."""
-    return {int(v): tuple(float(m) for m in gain_margins(vehicle, driver, v, wind_mps)) for v in speeds_kmh}
+    return {int(v): tuple(float(m) for m in gain_margins(vehicle, driver, v, wind_mps, aero_scale))
+            for v in speeds_kmh}
 
 
-#: (vehicle, gain_scale, trim) -> list of verified (tau_lo, tau_hi, T_lo, T_hi) boxes
+#: (vehicle, gain_scale, trim, aero_scale) -> list of verified (tau_lo, tau_hi, T_lo, T_hi) boxes
 _VERIFIED: dict[tuple, list[tuple[float, float, float, float]]] = {}
 
 
-def _in_verified_box(vehicle: str, driver: DriverParams) -> bool:
-    for lo_t, hi_t, lo_p, hi_p in _VERIFIED.get((vehicle, driver.gain_scale, driver.trim_time_constant_s), ()):
+def _in_verified_box(vehicle: str, driver: DriverParams, aero_scale: float = 1.0) -> bool:
+    for lo_t, hi_t, lo_p, hi_p in _VERIFIED.get((vehicle, driver.gain_scale, driver.trim_time_constant_s,
+                                                 float(aero_scale)), ()):
         if lo_t <= driver.preview_time_s <= hi_t and lo_p <= driver.sampling_period_s <= hi_p:
             return True
     return False
 
 
-def check_driver(vehicle: str, driver: DriverParams, argument: str = "driver") -> None:
+def check_driver(vehicle: str, driver: DriverParams, argument: str = "driver", aero_scale: float = 1.0) -> None:
     """Raise ConfigError unless both gain margins (:func:`gain_margins`) exceed 1 at every speed
     40-130 km/h in calm air. The message names the worst speed and which way the gain must move (the loop
     with the trim integral is conditionally stable: too low a gain is unstable as well). Drivers inside a
-    population box verified by :func:`check_population` pass without recomputation."""
-    if _in_verified_box(vehicle, driver):
+    population box verified by :func:`check_population` pass without recomputation. ``aero_scale``
+    multiplies every aerodynamic load, as ``physics.perturb.perturbed_fleet`` does."""
+    if _in_verified_box(vehicle, driver, aero_scale):
         return
-    table = margins_table(vehicle, driver)
+    table = margins_table(vehicle, driver, aero_scale=aero_scale)
     worst_v = min(table, key=lambda v: min(table[v]))
     lower, upper = table[worst_v]
     if min(lower, upper) > 1.0:
@@ -417,11 +415,12 @@ def check_driver(vehicle: str, driver: DriverParams, argument: str = "driver") -
                 f"longer trim_time_constant_s stabilise")
     raise ConfigError(argument, asdict(driver),
                       f"a driver whose closed-loop gain margins (lower and upper) both exceed 1 at 40-130 km/h "
-                      f"for class {vehicle!r}; this one has lower {lower:.3f} / upper {upper:.3f} at "
+                      f"for class {vehicle!r}" + ("" if aero_scale == 1.0 else f" with aero_coefficient_scale "
+                      f"{aero_scale:g}") + f"; this one has lower {lower:.3f} / upper {upper:.3f} at "
                       f"{worst_v} km/h ({hint})")
 
 
-def check_population(vehicle: str, population: DriverPopulation, grid: int = 5) -> None:
+def check_population(vehicle: str, population: DriverPopulation, grid: int = 5, aero_scale: float = 1.0) -> None:
     """Verify every driver the population can draw for ``vehicle``: the gain margin on a grid x grid
     lattice of its (tau, T) box (corners included; the margin is smooth in both) must exceed 1 at
     40-130 km/h. A verified box is remembered, so :func:`check_driver` (and ``Fleet.add``) accept its
@@ -432,6 +431,6 @@ def check_population(vehicle: str, population: DriverPopulation, grid: int = 5) 
     for t in np.unique(taus):
         for p in np.unique(pers):
             check_driver(vehicle, replace(b, preview_time_s=float(t), sampling_period_s=float(p)),
-                         argument="driver population")
-    _VERIFIED.setdefault((vehicle, b.gain_scale, b.trim_time_constant_s), []).append(
+                         argument="driver population", aero_scale=aero_scale)
+    _VERIFIED.setdefault((vehicle, b.gain_scale, b.trim_time_constant_s, float(aero_scale)), []).append(
         (float(taus.min()), float(taus.max()), float(pers.min()), float(pers.max())))

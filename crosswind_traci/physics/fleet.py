@@ -20,7 +20,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from . import kernel as K
-from .classes import VehicleClass, load_vehicle_class, vehicle_classes
+from .classes import AERO_GRID_STEP_DEG, VehicleClass, load_vehicle_class, vehicle_classes
 from .driver import DriverParams, check_driver, default_driver
 
 #: air density [kg/m^3]: seed paper Table 1 (rho)
@@ -30,6 +30,10 @@ AIR_DENSITY = 1.245
 #: quasi-static matter (assumption, argued: at 30 km/h the car's lateral modes are 3-4 times faster than
 #: at 100 km/h and the relative yaw angle of a 20 m/s wind exceeds 65 deg)
 LOW_SPEED_KMH = 30.0
+#: once in the low-speed regime, a vehicle returns to "full" only at or above this speed [km/h]
+#: (assumption: a 5 km/h hysteresis band so that a vehicle crawling at ~30 km/h in a queue does not
+#: switch regime at every small speed fluctuation; each return to "full" resets the lateral rates and
+#: the Jacobian, kernel.advance_kernel)
 RESUME_SPEED_KMH = 35.0
 #: default maximum sub-step [s] of the exponential second-order scheme ("etd2", kernel._expo_step): it is
 #: exact for the linearised dynamics and second order in the remainder, so one sub-step per SUMO step of
@@ -42,7 +46,11 @@ DEFAULT_KAPPA = 0.9
 #: iterations of the steering-compliance and load-transfer loop per right-hand side
 ITERATIONS = 1
 REGIMES = {K.FULL: "full", K.LOW_SPEED: "low-speed", K.LIFTED: "lifted", K.SIDESLIP: "sideslip"}
+#: the regime names indexed by status code (``Fleet.regime`` looks them up in one step)
+_REGIME_NAMES = np.array([REGIMES[k] for k in range(len(REGIMES))], dtype=object)
 MAX_POINTS = 64
+#: points of the aerodynamic tables' uniform 0-180 deg grid (classes.load_aero_curves)
+AERO_GRID_POINTS = int(round(180.0 / AERO_GRID_STEP_DEG)) + 1
 MAX_RATIO_POINTS = 16
 #: integrator names -> kernel method codes (see Fleet)
 INTEGRATORS = {"etd2": 0, "rk4": 1, "etd2-block": 2}
@@ -138,7 +146,7 @@ class Fleet:
         self.sample_points = max(load_vehicle_class(n).wind_sample_points for n in names)
         self._cp = np.zeros((0, K.NCP))
         self._tp = np.zeros((0, 15))
-        self._aero = np.zeros((0, 361, 4))
+        self._aero = np.zeros((0, AERO_GRID_POINTS, 4))
         self._pts = np.zeros((0, MAX_POINTS))
         self._ratio = np.zeros((0, 2, MAX_RATIO_POINTS))    # per class: speeds [m/s], overall ratio 1/n
         self._ratio_len = np.zeros(0, np.int64)
@@ -218,10 +226,6 @@ class Fleet:
         raise AttributeError(name)
 
     @property
-    def yaw_rate(self):
-        return self.state[:, K.R]
-
-    @property
     def load_transfer_ratio(self):
         return self.outs[:, K.O_LTR]
 
@@ -262,7 +266,7 @@ class Fleet:
 
     def regime(self, slots) -> np.ndarray:
         """'full', 'low-speed', 'lifted' or 'sideslip' per slot."""
-        return np.array([REGIMES[int(s)] for s in self.status[np.asarray(slots)]], dtype=object)
+        return _REGIME_NAMES[self.status[np.asarray(slots)]]
 
     def steering_wheel_angle_rad(self, slots=None) -> np.ndarray:
         """A = dc / n at the speed of the last step."""
@@ -366,13 +370,17 @@ class Fleet:
                                   f"{self.class_name(bad[:1])[0]})")
         return slots
 
-    def _check_drivers(self, names, drivers) -> None:
+    def _check_drivers(self, names, drivers, aero_scale: float = 1.0) -> None:
         """``check_driver`` once per (class, driver without its phase) over the Fleet's life: the check is
         a pure function of the two (``DriverParams.key``), and a coupled run adds vehicles in small batches
-        all day long, so re-checking per call cost ~0.1 ms per entry for nothing."""
+        all day long, so re-checking per call cost ~0.1 ms per entry for nothing. ``aero_scale``: the
+        factor on the aerodynamic loads of the class rows (``physics.perturb.perturbed_fleet``)."""
         for nm, d in zip(names, drivers):
             if d is not None and (nm, d.key()) not in self._checked_drivers:
-                check_driver(nm, d)
+                if aero_scale == 1.0:
+                    check_driver(nm, d)
+                else:
+                    check_driver(nm, d, aero_scale=aero_scale)
                 self._checked_drivers.add((nm, d.key()))
 
     def prepare(self, class_names, driver=True) -> None:

@@ -74,7 +74,11 @@ GRAVITY = 9.80665
 #: LLVM fast-math flags that keep inf/nan semantics (no 'nnan', 'ninf'): contraction, reciprocal,
 #: reassociation, approximate library functions
 FASTMATH = {"contract", "arcp", "nsz", "reassoc", "afn"}
-SLIDE_FRACTION = 0.98   # axle force >= 98 % of its friction limit counts as at the limit
+#: an axle force >= 98 % of its friction limit counts as at the limit (sideslip) (assumption: near its peak
+#: the tire force saturates, so the last 2 % take a large extra slip angle that a held-speed, single-track
+#: model without combined slip does not resolve; the threshold sits just below the peak so that a vehicle
+#: driven into saturation is caught rather than drifting along the flat top of the curve)
+SLIDE_FRACTION = 0.98
 
 
 #: odd polynomial atan(t) = t P(t^2) on [0, 1], weighted least squares on Chebyshev nodes (fitted here);
@@ -964,7 +968,16 @@ def trim_kernel(slots, speed, wind_speed, cos_th, sin_th, n_ratio, state, mem, f
                                     pts, mu[i], gain[i], use_int, m_loc)
                 for k in range(4):
                     jac[k, j] = (rp[k] - res[k]) / step
-            dx = np.linalg.solve(jac, -res)
+            # a singular (or non-finite) Jacobian means the same as no convergence: no steady state here,
+            # reported through ok[ii] = False (the callers' ConfigError), not as a LinAlgError
+            singular = False
+            try:
+                dx = np.linalg.solve(jac, -res)
+            except Exception:
+                singular = True
+                dx = np.zeros(4)
+            if singular:
+                break
             for j in range(4):
                 x[j] += dx[j]
         ok[ii] = converged

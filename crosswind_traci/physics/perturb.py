@@ -57,6 +57,10 @@ def perturbed_fleet(aero_coefficient_scale: float = 1.0, friction: float = 1.0, 
                 self._cp[cid, K.CP_RHO] *= scale
             return cid
 
+        def _check_drivers(self, names, drivers, aero_scale=1.0):
+            # the stability check linearises the class row with the same factor on its aerodynamic loads
+            super()._check_drivers(names, drivers, aero_scale=scale * aero_scale)
+
         def add(self, class_names, speed_mps, x_m=0.0, driver=True, trim_wind_speed_mps=0.0,
                 trim_wind_angle_rad=math.pi / 2, friction_scale=1.0, check_stability=True):
             n = 1 if isinstance(class_names, str) else len(class_names)

@@ -28,10 +28,16 @@ from ..wind.idealised import cosine_gust, section
 DEFAULT_PHASES = 8
 DT_S = 0.01
 ONSET_S = 1.0
+#: Fig. 14: where the cosine gust starts [m of road, from the vehicle's start] (assumption: the paper gives
+#: no start; 50 m at 100 km/h is 1.8 s of calm running first)
+FIG14_START_X_M = 50.0
 
 
-def _phased(driver: DriverParams | None, phases: int) -> list[DriverParams]:
-    d = default_driver() if driver is None else driver
+def _phased(driver: DriverParams | None, phases: int, vehicle: str = "compact_car") -> list[DriverParams]:
+    """``phases`` copies of the driver at sampling phases k / phases; ``None`` is the class's own default
+    driver (``default_driver(vehicle)``, as ``Fleet.add(driver=True)``: the paper driver for the compact
+    car and every class without a driver file)."""
+    d = default_driver(vehicle) if driver is None else driver
     return [replace(d, phase=k / phases) for k in range(phases)]
 
 
@@ -86,7 +92,7 @@ def fig12_responses(speed_kmh: float, winds_mps, vehicle: str = "compact_car",
                     driver: DriverParams | None = None, phases: int = DEFAULT_PHASES, **kw) -> pd.DataFrame:
     """Fig. 12: per wind speed, the phase-averaged largest course deviation [m] and largest |yaw angle|
     [deg] within 10 s of a 2 s uniform wind from calm; also the per-phase spread (min, max)."""
-    drivers = _phased(driver, phases)
+    drivers = _phased(driver, phases, vehicle)
     rec, nw, nd = _pulse_batch(vehicle, speed_kmh, winds_mps, drivers, 2.0, 10.0, **kw)
     dev = np.abs(rec["y"]).max(axis=0).reshape(nw, nd)
     yaw = np.degrees(np.abs(rec["psi"]).max(axis=0)).reshape(nw, nd)
@@ -96,12 +102,14 @@ def fig12_responses(speed_kmh: float, winds_mps, vehicle: str = "compact_car",
 
 
 def _first_crossing(winds, values, level):
+    """The wind at which ``values`` first reach ``level`` (linear interpolation between grid winds); NaN
+    if they never do on the grid, or already do at its first wind (the crossing lies below the grid)."""
     above = np.flatnonzero(values >= level)
     if above.size == 0:
         return float("nan")
     j = above[0]
     if j == 0:
-        return float(winds[0])
+        return float("nan")
     w0, w1, v0, v1 = winds[j - 1], winds[j], values[j - 1], values[j]
     return float(w0 + (level - v0) * (w1 - w0) / (v1 - v0))
 
@@ -111,9 +119,10 @@ def fig12_protrusion_wind(speed_kmh: float, vehicle: str = "compact_car", driver
                           detail: bool = False, **kw):
     """Fig. 12's protrusion wind [m/s]: the wind speed (2 s from calm) at which the largest course deviation
     within 10 s reaches ``threshold_m``, found per driver phase by linear interpolation on a 0.5 m/s grid
-    and averaged over the phases. ``detail=True`` also returns the per-phase thresholds."""
+    and averaged over the phases (NaN if a phase's crossing lies outside the grid). ``driver=None``: the
+    class's own default driver. ``detail=True`` also returns the per-phase thresholds."""
     winds = np.arange(3.0, 50.01, 0.5) if winds_mps is None else np.asarray(winds_mps, float)
-    drivers = _phased(driver, phases)
+    drivers = _phased(driver, phases, vehicle)
     rec, nw, nd = _pulse_batch(vehicle, speed_kmh, winds, drivers, 2.0, 10.0, **kw)
     dev = np.abs(rec["y"]).max(axis=0).reshape(nw, nd)
     per_phase = np.array([_first_crossing(winds, dev[:, j], threshold_m) for j in range(nd)])
@@ -162,7 +171,7 @@ def fig7_first_peak(kind: str = "pulse", speed_kmh: float = 90.0, wind_mps: floa
     """Fig. 7: time [s] of the first yaw-rate peak after the wind first acts on the body, driver phase
     averaged. kind="pulse": uniform 0.6 s from t = 1 s (simulator); kind="section": a 15 m stretch of
     wind starting 30 m ahead of the front bumper (Kito et al.'s fans)."""
-    drivers = _phased(driver, phases)
+    drivers = _phased(driver, phases, vehicle)
     u = speed_kmh / 3.6
     if kind == "pulse":
         t0 = ONSET_S
@@ -190,8 +199,8 @@ def fig14_deviation(ramp_m: float, speed_kmh: float = 100.0, w0_mps: float = 25.
                     phases: int = DEFAULT_PHASES, dt_s: float = 0.02, **kw) -> dict:
     """Fig. 14: course deviation in ``cosine_gust(w0, 50 m, D, hold)``; returns t, x, the phase-averaged
     lateral offset and its largest |value|."""
-    drivers = _phased(driver, phases)
-    start_x = 50.0
+    drivers = _phased(driver, phases, vehicle)
+    start_x = FIG14_START_X_M
     gust = cosine_gust(w0_mps, start_x, ramp_m, hold_m)
     length = start_x + 2 * ramp_m + hold_m + 150.0
     duration = length / (speed_kmh / 3.6) + 8.0

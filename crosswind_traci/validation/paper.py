@@ -101,15 +101,9 @@ def _monotonic(values, strict: bool = False) -> bool:
     return bool(np.all(d > 0) if strict else np.all(d >= -1e-12))
 
 
-def _fig7_series(kind: str, phases: int):
-    """Yaw-rate time histories behind fig7_first_peak, if cases.py exposes them (DataFrame t_s, phase,
-    yaw_rate_degps); None otherwise."""
-    fn = getattr(cases, "fig7_yaw_rate", None)
-    if fn is None:
-        return None
-    df = pd.DataFrame(fn(kind=kind, phases=phases))
-    needed = {"t_s", "phase", "yaw_rate_degps"}
-    return df if needed <= set(df.columns) else None
+def _rises(df: pd.DataFrame, value: str, along: str, within: str) -> bool:
+    """``value`` does not fall as ``along`` grows, in every group of equal ``within``."""
+    return all(_monotonic(g.sort_values(along)[value]) for _, g in df.groupby(within))
 
 
 def run(out_dir, grid: Grid | None = None, echo=print) -> dict:
@@ -173,23 +167,17 @@ def run(out_dir, grid: Grid | None = None, echo=print) -> dict:
     files.append("fig12.png")
 
     # ---------------------------------------------------------------- Fig. 7
-    peaks, series = [], []
+    peaks = []
     first = {}
     for kind in ("pulse", "section"):
         value, times = cases.fig7_first_peak(kind, phases=grid.phases, detail=True)
         first[kind] = value
         peaks += [{"condition": kind, "phase": k / grid.phases, "first_peak_s": float(t)}
                   for k, t in enumerate(times)]
-        s = _fig7_series(kind, grid.phases)
-        if s is not None:
-            series.append(s.assign(condition=kind))
         prog.step(f"Fig. 7 {kind}: first yaw-rate peak {value:.3f} s after the wind first acts")
     fig7 = pd.DataFrame(peaks)
-    fig7_series = pd.concat(series, ignore_index=True) if series else None
     write_csv(fig7, "fig7_first_peak.csv")
-    if fig7_series is not None:
-        write_csv(fig7_series, "fig7_yaw_rate.csv")
-    plots.plot_fig7(fig7, fig7_series, {"pulse": 0.20, "section": 0.35}, out / "fig7.png",
+    plots.plot_fig7(fig7, None, {"pulse": 0.20, "section": 0.35}, out / "fig7.png",
                     "Fig. 7 reproduced: 90 km/h, 22.5 m/s as a uniform 0.6 s pulse (simulator) and as a 15 m "
                     "section (Kito et al.'s real car); first peak timed from when the wind first acts on the "
                     f"body. {tag}")
@@ -197,13 +185,11 @@ def run(out_dir, grid: Grid | None = None, echo=print) -> dict:
 
     # ---------------------------------------------------------------- Fig. 14
     series14, max14 = [], {}
-    start_x = float(getattr(cases, "FIG14_START_X_M", 50.0))
     for d in grid.fig14_ramps_m:
         res = cases.fig14_deviation(d, phases=grid.phases)
         max14[d] = float(res["max_deviation_m"])
         x = np.asarray(res["x_m"], float)
-        wind = np.asarray(res["wind_mps"], float) if "wind_mps" in res else \
-            cosine_gust(25.0, float(res.get("start_x_m", start_x)), d, 300.0)(x, 0.0 * x)
+        wind = cosine_gust(25.0, cases.FIG14_START_X_M, d, 300.0)(x, 0.0 * x)   # the gust fig14_deviation ran
         series14.append(pd.DataFrame({"ramp_m": d, "t_s": res["t_s"], "x_m": x, "wind_mps": wind,
                                       "lateral_offset_m": res["lateral_offset_m"]}))
         prog.step(f"Fig. 14 D = {d:.0f} m: largest deviation {max14[d]:.3f} m")
@@ -218,18 +204,12 @@ def run(out_dir, grid: Grid | None = None, echo=print) -> dict:
 
     # ---------------------------------------------------------------- trends and comparison
     trends = {
-        "fig4_rises_with_wind": all(_monotonic(g.sort_values("wind_mps")["max_yaw_rate_degps"])
-                                    for _, g in fig4.groupby("speed_kmh")),
-        "fig4_rises_with_speed": all(_monotonic(g.sort_values("speed_kmh")["max_yaw_rate_degps"])
-                                     for _, g in fig4.groupby("wind_mps")),
-        "fig12_deviation_rises_with_wind": all(_monotonic(g.sort_values("wind_mps")["max_deviation_m"])
-                                               for _, g in fig12.groupby("speed_kmh")),
-        "fig12_deviation_rises_with_speed": all(_monotonic(g.sort_values("speed_kmh")["max_deviation_m"])
-                                                for _, g in fig12.groupby("wind_mps")),
-        "fig12_yaw_rises_with_wind": all(_monotonic(g.sort_values("wind_mps")["max_yaw_angle_deg"])
-                                         for _, g in fig12.groupby("speed_kmh")),
-        "fig12_yaw_rises_with_speed": all(_monotonic(g.sort_values("speed_kmh")["max_yaw_angle_deg"])
-                                          for _, g in fig12.groupby("wind_mps")),
+        "fig4_rises_with_wind": _rises(fig4, "max_yaw_rate_degps", "wind_mps", "speed_kmh"),
+        "fig4_rises_with_speed": _rises(fig4, "max_yaw_rate_degps", "speed_kmh", "wind_mps"),
+        "fig12_deviation_rises_with_wind": _rises(fig12, "max_deviation_m", "wind_mps", "speed_kmh"),
+        "fig12_deviation_rises_with_speed": _rises(fig12, "max_deviation_m", "speed_kmh", "wind_mps"),
+        "fig12_yaw_rises_with_wind": _rises(fig12, "max_yaw_angle_deg", "wind_mps", "speed_kmh"),
+        "fig12_yaw_rises_with_speed": _rises(fig12, "max_yaw_angle_deg", "speed_kmh", "wind_mps"),
         "fig14_grows_as_D_shrinks": _monotonic([max14[d] for d in sorted(max14, reverse=True)], strict=True),
     }
     comparison = comparison_table(prot, first, trends)

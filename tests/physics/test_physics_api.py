@@ -1,5 +1,6 @@
 """Public API (issue 2, Sec. 3) and bad input."""
 import math
+import shutil
 
 import numpy as np
 import pandas as pd
@@ -7,6 +8,7 @@ import pytest
 
 import crosswind_traci as cw
 from crosswind_traci.errors import ConfigError
+from crosswind_traci.physics import classes
 from crosswind_traci.physics.classes import parameters_sha256
 from crosswind_traci.physics.fleet import Fleet
 from crosswind_traci.wind import pulse, section
@@ -121,7 +123,65 @@ def test_fleet_add_remove_reuse_and_shift_reference():
     assert f.lateral_offset_m[s[3]] == pytest.approx(0.4 - 3.6)
 
 
-def test_parameters_hash_changes_with_the_files(tmp_path):
+def test_parameters_hash_changes_with_the_files(tmp_path, monkeypatch):
     h = parameters_sha256()
     assert len(h) == 64 and h == parameters_sha256()
     assert parameters_sha256(extra={"tau_s": 1.0}) != h
+    # a copy of the data folder hashes the same; one changed number in an aero curve CSV changes the hash
+    copy = tmp_path / "data"
+    shutil.copytree(classes.data_dir(), copy)
+    csv = copy / "aero" / "compact_car.csv"
+    text = csv.read_text(encoding="utf-8")
+    assert "1.0,0.034976," in text
+    classes.load_vehicle_class.cache_clear()
+    classes.load_tire_set.cache_clear()
+    try:
+        monkeypatch.setattr(classes, "data_dir", lambda: copy)
+        assert classes.parameter_files()[0].is_relative_to(copy)
+        assert parameters_sha256() == h
+        csv.write_text(text.replace("1.0,0.034976,", "1.0,0.034977,", 1), encoding="utf-8")
+        classes.load_vehicle_class.cache_clear()
+        classes.load_tire_set.cache_clear()
+        assert parameters_sha256() != h
+    finally:
+        monkeypatch.undo()
+        classes.load_vehicle_class.cache_clear()
+        classes.load_tire_set.cache_clear()
+    assert parameters_sha256() == h
+
+
+def test_trim_with_a_singular_newton_jacobian_is_a_config_error():
+    """The empty box truck at 80 km/h in a 41 m/s side wind: the trim's Newton Jacobian turns singular
+    (it used to escape as numpy's LinAlgError); it means no steady state, i.e. the ConfigError."""
+    f = Fleet()
+    with pytest.raises(ConfigError, match="trim_wind_speed_mps"):
+        f.add("box_truck_empty", 80.0 / 3.6, trim_wind_speed_mps=41.0)
+    assert not f.active.any()
+    from crosswind_traci.physics.driver import linearise
+    with pytest.raises(ConfigError, match="wind_mps"):
+        linearise(classes.load_vehicle_class("box_truck_empty"), 80.0 / 3.6, wind_mps=41.0)
+
+
+def test_parameter_files_name_the_aero_sets_own_curve_file(tmp_path, monkeypatch):
+    """Without an explicit ``curve_file`` the aero set's CSV is ``<aero set>.csv`` (box_truck.csv for the
+    box_truck_empty class), and the hash covers that file, not one named after the vehicle class."""
+    vc = classes.load_vehicle_class("box_truck_empty")
+    assert vc.aero_curves == "box_truck" and vc.aero.curve_file.endswith("box_truck.csv")
+    copy = tmp_path / "data"
+    shutil.copytree(classes.data_dir(), copy)
+    toml = copy / "aero" / "box_truck.toml"
+    lines = toml.read_text(encoding="utf-8").splitlines(keepends=True)
+    kept = [ln for ln in lines if not ln.startswith("curve_file")]
+    assert len(kept) == len(lines) - 1
+    toml.write_text("".join(kept), encoding="utf-8")
+    classes.load_vehicle_class.cache_clear()
+    classes.load_tire_set.cache_clear()
+    try:
+        monkeypatch.setattr(classes, "data_dir", lambda: copy)
+        files = classes.parameter_files(["box_truck_empty"])
+        assert copy / "aero" / "box_truck.csv" in files
+        assert all(f.exists() for f in files)
+    finally:
+        monkeypatch.undo()
+        classes.load_vehicle_class.cache_clear()
+        classes.load_tire_set.cache_clear()

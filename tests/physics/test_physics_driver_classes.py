@@ -16,6 +16,7 @@ import pytest
 
 from crosswind_traci.physics import Fleet
 from crosswind_traci.physics.classes import load_vehicle_class
+from crosswind_traci.physics.fleet import AIR_DENSITY
 from crosswind_traci.physics.driver import (STABILITY_SPEEDS_KMH, DriverPopulation, _monodromy_parts,
                                             check_driver, class_driver_names, default_driver, gain_margins,
                                             margins_table, spectral_radius)
@@ -101,19 +102,20 @@ def _aero_lateral_accel(name, speed_kmh, wind_mps):
     u = speed_kmh / 3.6
     beta = np.degrees(np.arctan2(wind_mps, u))
     cy = np.interp(beta, vc.aero.yaw_angle_deg, vc.aero.side_force)
-    return cy * 0.5 * 1.245 * (u * u + wind_mps ** 2) * vc.aero.reference_area_m2 / vc.mass_kg
+    return cy * 0.5 * AIR_DENSITY * (u * u + wind_mps ** 2) * vc.aero.reference_area_m2 / vc.mass_kg
 
 
 def test_class_drivers_raise_large_vehicle_thresholds():
     # 1 m deviation in a 2-s gust from calm (the paper's Fig. 12 criterion), 4 driver phases, 100 km/h
     winds = np.arange(1.0, 25.01, 0.5)
     car = fig12_protrusion_wind(100.0, phases=8)
-    # the compact car's calibrated threshold is not touched (Fig. 12: 16.6 m/s at 100 km/h)
+    # regression pin, not a published number (Fig. 12 gives no 100 km/h value): the compact car's
+    # calibrated threshold (16.6 m/s when the class drivers were added) is not touched by them
     assert abs(car - 16.6) < 0.3
     a_car = _aero_lateral_accel("compact_car", 100.0, car)
     out = {}
     for name in LARGE:
-        paper = fig12_protrusion_wind(100.0, vehicle=name, phases=4, winds_mps=winds)
+        paper = fig12_protrusion_wind(100.0, vehicle=name, driver=default_driver(), phases=4, winds_mps=winds)
         own = fig12_protrusion_wind(100.0, vehicle=name, driver=default_driver(name), phases=4, winds_mps=winds)
         assert own > 1.5 * paper, (name, paper, own)
         # with its own driver each class deviates 1 m at about the car's aerodynamic lateral acceleration

@@ -7,6 +7,7 @@ import pytest
 import crosswind_traci as cw
 from crosswind_traci.physics.classes import load_vehicle_class, vehicle_classes
 from crosswind_traci.physics.fleet import AIR_DENSITY, LOW_SPEED_KMH, Fleet
+from crosswind_traci.physics import kernel as K
 from crosswind_traci.wind import pulse
 
 
@@ -146,9 +147,24 @@ def test_frozen_vehicle_keeps_its_state():
 def test_low_speed_regime_quasi_static_overturning_margin():
     # standing in a gale: quasi-static checks, the vehicle does not move sideways
     f = Fleet()
-    s = f.add("compact_car", 10 / 3.6, driver=True)
-    f.advance(s, 1.0, 10 / 3.6, np.full((1, f.sample_points), 25.0), math.pi / 2)
+    u, w = 10 / 3.6, 25.0
+    s = f.add("compact_car", u, driver=True)
+    f.advance(s, 1.0, u, np.full((1, f.sample_points), w), math.pi / 2)
     snap = f.snapshot(s)
     assert snap["regime"][0] == "low-speed"
     assert snap["lateral_offset_m"][0] == 0.0
-    assert 0.0 < snap["load_transfer_ratio"][0] < 1.0
+    # the static value: aerodynamic rolling moment about the ground line, q S (l_roll Cl_cg + h Cy), over
+    # the restoring moment of the weight, m g d / 2 (kernel._quasi_static; lift neglected there), with
+    # q = rho |V_rel|^2 / 2, |V_rel|^2 = u^2 + w^2 and beta = atan(w / u) for a 90-deg wind (Eqs. 4-5);
+    # the coefficients linearly interpolated on the class's grid as in the kernel. Agrees to ~2e-11
+    # (the kernel's polynomial atan); rel=1e-6 leaves room for that and nothing else
+    vc = load_vehicle_class("compact_car")
+    a = vc.aero
+    beta_deg = math.degrees(math.atan2(w, u))
+    cy = np.interp(beta_deg, a.yaw_angle_deg, a.side_force)
+    cl = np.interp(beta_deg, a.yaw_angle_deg, a.rolling_moment_cg)
+    q = 0.5 * AIR_DENSITY * (u * u + w * w)
+    ltr = q * a.reference_area_m2 * abs(a.roll_reference_length_m * cl + vc.cg_height_m * cy) \
+        / (vc.mass_kg * K.GRAVITY * 0.5 * vc.track_m)
+    assert 0.0 < ltr < 1.0
+    assert snap["load_transfer_ratio"][0] == pytest.approx(ltr, rel=1e-6)

@@ -45,3 +45,15 @@ def test_zero_scale_removes_the_wind_and_unit_scale_changes_nothing():
 def test_bad_scale_is_refused(bad):
     with pytest.raises(ConfigError, match="aero_coefficient_scale"):
         perturbed_fleet(aero_coefficient_scale=bad)
+
+
+def test_driver_check_sees_the_aero_scale():
+    """The stability check linearises the scaled class row: at scale 2 the paper driver on the compact car
+    is unstable at 130 km/h (upper margin ~0.89), at scale 1 it keeps its margin (~1.06)."""
+    paper = default_driver()
+    with pytest.raises(ConfigError, match="aero_coefficient_scale 2"):
+        perturbed_fleet(aero_coefficient_scale=2.0).add("compact_car", 30.0, driver=paper)
+    slots = perturbed_fleet(aero_coefficient_scale=1.0).add("compact_car", 30.0, driver=paper)
+    assert slots.size == 1
+    with pytest.raises(ConfigError, match="aero_coefficient_scale 2"):
+        perturbed_fleet(aero_coefficient_scale=2.0).prepare("compact_car", driver=paper)

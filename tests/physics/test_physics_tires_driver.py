@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import crosswind_traci as cw
+from crosswind_traci.physics import driver as driver_module
 from crosswind_traci.physics import kernel as K
 from crosswind_traci.physics.classes import load_tire_set, tire_sets, vehicle_classes
 from crosswind_traci.physics.driver import (STABILITY_SPEEDS_KMH, DriverPopulation,
@@ -135,7 +136,7 @@ def test_trim_moves_fig12_thresholds_by_less_than_1mps():
         assert abs(with_trim - without) < 1.0
 
 
-def test_population_with_spreads_is_verified_once_then_accepted():
+def test_population_with_spreads_is_verified_once_then_accepted(monkeypatch):
     # the paper's driver has little margin (REFERENCE.md): a wide spread is refused, a narrow one passes
     with pytest.raises(ValueError, match="driver population"):
         check_population("compact_car", DriverPopulation(preview_time_spread_s=0.2,
@@ -144,6 +145,12 @@ def test_population_with_spreads_is_verified_once_then_accepted():
     check_population("compact_car", pop)
     drivers = pop.draw(np.random.default_rng(3), 40)
     assert len({d.key() for d in drivers}) == 40
+
+    def no_recomputation(*args, **kwargs):
+        raise AssertionError("a driver inside the verified box was checked again")
+
+    # verified once: the drawn drivers (40 new keys) pass without a new margin computation
+    monkeypatch.setattr(driver_module, "margins_table", no_recomputation)
     f = Fleet()
     s = f.add(["compact_car"] * 40, 100 / 3.6, driver=drivers)
     assert np.allclose(f.tau[s], [d.preview_time_s for d in drivers])

@@ -29,9 +29,9 @@ def _first_event(name: str, trimmed: bool) -> tuple[float, str]:
     for w in WINDS:
         try:
             s = fleet.add(name, SPEED_MPS, driver=True, trim_wind_speed_mps=float(w) if trimmed else 0.0)
-        except (ConfigError, np.linalg.LinAlgError):
-            # LinAlgError: the trim's Newton Jacobian turned singular (reported to the physics owner; it
-            # means the same as the ConfigError: no steady state found)
+        except ConfigError:
+            # no steady state found (also when the trim's Newton Jacobian turns singular, e.g. the empty
+            # box truck at 41 m/s: the kernel reports that as no convergence)
             if trimmed:   # no steady state from here on: the vehicle slides before it can be trimmed
                 break
             raise

@@ -113,4 +113,6 @@ def test_bench_dynamics_quick_prints_the_json_last(monkeypatch):
     assert set(result["vehicle_seconds_per_s"]) == {"30", "1000", "10000"}
     assert all(v > 0 for v in result["vehicle_seconds_per_s"].values())
     assert result["dt_s"] > 0
-    assert 0 <= result["peak_offset_error"] < 0.1 and 0 <= result["peak_yaw_rate_error"] < 0.1
+    # the step-error targets of the integrator (bench_dynamics: etd2 at 0.1 s against RK4 at 2 ms on the
+    # Fig. 12 cases; measured 1.4e-4 and 3.1e-3, deterministic, --quick shortens only the throughput runs)
+    assert 0 <= result["peak_offset_error"] < 5e-3 and 0 <= result["peak_yaw_rate_error"] < 1e-2
