@@ -77,8 +77,11 @@ class PolicyController:
                         self.limit_edges.append(e)
                     if k > 0 and a <= z.start_chainage_m and cw.edges[k - 1] not in self.limit_edges:
                         self.limit_edges.append(cw.edges[k - 1])
-        self._original_speed = {e: float(traci_module.lane.getMaxSpeed(f"{e}_0")) for e in self.limit_edges}
-        self._lane_counts = {e: int(traci_module.edge.getLaneNumber(e)) for e in self.limit_edges}
+        # the network's own limit of every LANE (a net may give lanes of one edge different limits, e.g. a
+        # slower outer lane): a posted limit caps each lane at min(own, limit), lifting it restores each lane's own
+        self._original_lane_speed = {
+            f"{e}_{i}": float(traci_module.lane.getMaxSpeed(f"{e}_{i}"))
+            for e in self.limit_edges for i in range(int(traci_module.edge.getLaneNumber(e)))}
         # diverge edges (an off-ramp leaves them) and where their off-ramp leads
         self.diverge: dict[str, str] = {}
         self._find_diverges()
@@ -160,10 +163,8 @@ class PolicyController:
     def _apply_speed_limits(self):
         limits = [r.rule.speed_kmh / 3.6 for r in self._rules if r.active and r.name.startswith("speed_limit")]
         lane = self.traci.lane
-        for e in self.limit_edges:
-            v = min([self._original_speed[e], *limits])
-            for i in range(self._lane_counts[e]):
-                lane.setMaxSpeed(f"{e}_{i}", v)
+        for lane_id, own in self._original_lane_speed.items():
+            lane.setMaxSpeed(lane_id, min([own, *limits]))
 
     def _class_of(self, vid: str) -> str:
         t = self.traci.vehicle.getTypeID(vid)

@@ -25,8 +25,10 @@ from .report import Report
 DEFAULT_FLOW_VPH = 2500.0
 DEFAULT_MIX = {"compact_car": 0.70, "light_van": 0.10, "box_truck_empty": 0.07, "box_truck_laden": 0.10,
                "coach": 0.03}
-#: free speeds: the network's 100 km/h limit for cars and vans, 80 km/h for trucks and coaches (Japanese
-#: expressway rule for large vehicles: assumption of compliance)
+#: free speeds: the network's 100 km/h limit for cars, vans and coaches (a large passenger vehicle has the
+#: expressway's general limit in Japan); 80 km/h for the trucks: the Japanese expressway limit for large
+#: trucks (raised to 90 km/h from April 2024; 80 is kept here as the long-standing value), compliance an
+#: assumption
 DEFAULT_FREE_SPEED_KMH = {"compact_car": 100.0, "light_van": 100.0, "box_truck_empty": 80.0,
                           "box_truck_laden": 80.0, "coach": 100.0}
 EVENT_TYPES = ("conflict_contact", "conflict_near_miss", "lift_off", "sideslip")

@@ -52,7 +52,8 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     from .characteristic import characteristic_report, characteristic_wind_curves
     from .closure_study import closure_study, exposed_length_km
-    from .risk_study import DEFAULT_SCENARIO, reading_per_u10, risk_curves_from_sweep, risk_report, risk_sweep
+    from .risk_study import (DEFAULT_SCENARIO, TOLERABLE_PER_MVKM, reading_per_u10, risk_curves_from_sweep,
+                             risk_report, risk_sweep)
 
     report = Report("Crosswind risk, closure thresholds and wind barriers on the default expressway",
                     demonstration=True,
@@ -84,7 +85,7 @@ def main(argv: list[str] | None = None) -> int:
         raise ConfigError("demo", str(risk_dir), "at least one completed run (see the sweep's completeness.json)")
     curves = risk_curves_from_sweep(risk_dir, READING_EDGES_MPS)
     by_feature = None if args.standin else risk_curves_from_sweep(risk_dir, READING_EDGES_MPS, by_feature=True)
-    risk_report(curves, out / "risk", report, tolerable_per_mvkm=10.0, ratio=reading_per_u10(risk_dir),
+    risk_report(curves, out / "risk", report, tolerable_per_mvkm=TOLERABLE_PER_MVKM, ratio=reading_per_u10(risk_dir),
                 by_feature=by_feature)
 
     # 2. characteristic wind curve of the calibrated car (fast)

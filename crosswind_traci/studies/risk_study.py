@@ -13,13 +13,31 @@ import pandas as pd
 
 from ..sweep.dataset import read_table
 from ..sweep.study_file import DEFAULT_SCENARIO  # the studies' default scenario (re-exported)
+from .policies import POLICIES
 from .rates import PER_MILLION
 from .report import Report
 from .risk import risk_curves, tolerable_readings
 
 
-#: speed-limit policies whose runs give the rates under a limit (policies.POLICIES)
-LIMIT_POLICIES = {"always_80kmh": 80.0, "always_50kmh": 50.0}
+#: tolerable rate of an event [per million vehicle-km] marked on the risk curves and used for the readings at
+#: which a class reaches it: an ILLUSTRATIVE ASSUMPTION, NOT A REGULATORY VALUE (no standard or operator sets
+#: a tolerable rate of wind-induced protrusions or conflicts; a road authority would have to choose one).
+#: 10 is the level the demo and analysis/risk_curves.py have always shown, kept so their reports are unchanged.
+TOLERABLE_PER_MVKM = 10.0
+
+def _always_on_limit_kmh(policy) -> float | None:
+    """The posted speed of a policy whose only rule is one speed limit in force at every reading (threshold
+    0: a study device such as always_80kmh), else None."""
+    limits = policy.speed_limits
+    if len(limits) == 1 and limits[0].threshold_mps <= 0.0 and not policy.bans and policy.closure is None:
+        return float(limits[0].speed_kmh)
+    return None
+
+
+#: speed-limit policies whose runs give the rates under a limit: name -> posted speed [km/h], read from
+#: policies.POLICIES (its always-on limits, in its order), so a speed lives in one place only
+LIMIT_POLICIES = {name: kmh for name, kmh in ((n, _always_on_limit_kmh(p)) for n, p in POLICIES.items())
+                  if kmh is not None}
 
 
 def risk_sweep(u10_mps=(15.0, 20.0, 25.0, 30.0), *, directions_deg=(0.0,), replicates: int = 2,
@@ -150,7 +168,7 @@ def feature_summary(by_feature: pd.DataFrame, event_types=("protrusion", "confli
     return g.assign(rate_per_mvkm=r, rate_per_mvkm_lo=lo, rate_per_mvkm_hi=hi)
 
 
-def risk_report(curves: pd.DataFrame, out_dir, report: Report, *, tolerable_per_mvkm: float = 1.0,
+def risk_report(curves: pd.DataFrame, out_dir, report: Report, *, tolerable_per_mvkm: float = TOLERABLE_PER_MVKM,
                 ratio: float = float("nan"), mode: str = "fast", description: str = "",
                 by_feature: pd.DataFrame | None = None) -> dict:
     """Write risk-curve CSVs and PNGs into ``out_dir`` and add a section to ``report`` (with ``by_feature``,
@@ -187,8 +205,9 @@ def risk_report(curves: pd.DataFrame, out_dir, report: Report, *, tolerable_per_
         report.table(feature_summary(by_feature), "Rates by feature kind (open road, all classes and readings "
                      "pooled; per million vehicle-km with 95 % intervals)")
     report.paragraph(f"Reading at which each class's rate reaches the tolerable level of {tolerable_per_mvkm:g} "
-                     "per million vehicle-km: central estimate, and cautious (the interval's upper bound "
-                     "reaches it). A dash: not reached within the simulated readings.")
+                     "per million vehicle-km (an illustrative assumption, not a regulatory value): central "
+                     "estimate, and cautious (the interval's upper bound reaches it). A dash: not reached within "
+                     "the simulated readings.")
     report.table(tol.drop(columns=["tolerable_per_mvkm"]), "Readings where rates reach the tolerable level [m/s]; "
                  "equal to the lowest simulated reading: reached at or below it")
     if mode != "fast":

@@ -39,6 +39,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..coupling.scenario import SHELTER_SCALE_RANGE
 from ..errors import ConfigError
 from ..sweep.study_file import check_keys, check_tables, load_study_file, number, study_scenario
 from ..physics.perturb import perturbed_fleet
@@ -89,9 +90,16 @@ _STUDY_KEYS = {"scenario", "classes", "speed_kmh", "wind_angle_deg", "gust_durat
 _INPUT_KEYS = {"name", "low", "base", "high", "source", "standalone", "coupled"}
 
 
-#: allowed ranges of each input (physical / model limits)
+#: allowed ranges of each input. preview_time_s, friction, turbulence_intensity and shelter_factor_scale are
+#: coupling.scenario's ranges (drivers.preview_time_s 0.2-5 s, road.friction_coefficient 0.05-1.5,
+#: wind.turbulence_intensity 0-0.6, site.shelter_factor_scale = SHELTER_SCALE_RANGE), so every value a study
+#: accepts is one its coupled runs accept. aero_coefficient_scale is kept tighter than the loader's
+#: AERO_SCALE_RANGE (0-5) on purpose: at 0 there are no wind loads and no standalone threshold (inf), and a
+#: factor beyond 3 is far outside the scatter of measured side-force coefficients, so it is no uncertainty
+#: range but a different vehicle. gain_scale has no scenario key (standalone only; physics.driver checks
+#: stability).
 LIMITS = {"aero_coefficient_scale": (0.1, 3.0), "preview_time_s": (0.2, 5.0), "gain_scale": (0.05, 5.0),
-          "friction": (0.05, 1.5), "turbulence_intensity": (0.0, 0.6), "shelter_factor_scale": (0.0, 2.0)}
+          "friction": (0.05, 1.5), "turbulence_intensity": (0.0, 0.6), "shelter_factor_scale": SHELTER_SCALE_RANGE}
 
 
 def parse_study(data: dict, file: str = "<sensitivity study>", base_dir=None) -> SensitivityStudy:
@@ -159,7 +167,9 @@ def protrusion_threshold(vehicle: str, *, speed_kmh: float = 100.0, wind_angle_d
     from .characteristic import GustCase, body_excursion_m, class_geometry
 
     gust = GustCase(duration_s=gust_duration_s)
-    base = default_driver()
+    # the class's own default driver, as the coupling (Fleet driver=True) and characteristic.critical_wind_speed
+    # use: a class with a driver file (a truck, a coach) is not driven by the paper's car driver
+    base = default_driver(vehicle)
     tau = base.preview_time_s if preview_time_s is None else float(preview_time_s)
     winds = np.arange(grid_step_mps, grid_max_mps + 1e-9, grid_step_mps)
     phase_values = (np.arange(phases) + 0.5) / phases if phases > 1 else np.array([0.0])
@@ -197,11 +207,12 @@ def standalone_table(study: SensitivityStudy) -> pd.DataFrame:
     the base; an input whose value makes the driver loop unstable is reported as such (no threshold)."""
     from ..physics import default_driver
 
-    tau0 = default_driver().preview_time_s
     kw = dict(speed_kmh=study.speed_kmh, wind_angle_deg=study.wind_angle_deg, gust_duration_s=study.gust_duration_s,
               phases=study.phases, grid_step_mps=study.grid_step_mps, grid_max_mps=study.grid_max_mps)
     rows = []
     for cls in study.classes:
+        # the input's base value stands for the class's own default preview time (protrusion_threshold's driver)
+        tau0 = default_driver(cls).preview_time_s
         base = protrusion_threshold(cls, **kw)
         rows.append({"vehicle_class": cls, "input": "base", "level": "base", "value": np.nan,
                      "threshold_mps": base["threshold_mps"], "threshold_min_mps": base["threshold_min_mps"],

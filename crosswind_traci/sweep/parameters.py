@@ -109,17 +109,20 @@ PARAMETERS: dict[str, Parameter] = {p.name: p for p in [
        "reference mean wind U10 [m/s] (GLOSSARY)"),
     _P("wind_direction_deg", "wind.direction_deg", None, False, _number(0.0, 360.0, high_open=True),
        "wind direction, from, clockwise from north [deg]"),
+    # 0-0.6 = coupling.scenario's range (wind.turbulence_intensity)
     _P("turbulence_intensity", "wind.turbulence_intensity", None, False, _number(0.0, 0.6),
        "longitudinal turbulence intensity Iu [-] (0 = no turbulence)"),
     _P("demand_level", "demand.route_files", None, False, _name,
        "demand level: night, normal or peak (the network's NET.<level>.rou.xml next to the base route file)"),
-    _P("demand_scale", "demand.scale", None, False, _number(0.0, 10.0, low_open=True),
+    # [0.01, 10] = coupling.scenario's range (demand.scale; scenario.py exports no constant for it)
+    _P("demand_scale", "demand.scale", None, False, _number(0.01, 10.0),
        "factor on the network's demand [-]"),
     _P("vehicle_mix", "demand.vehicle_mix", None, False, _name_or_table,
        "vehicle mix: a level name of the network's demand file (its mix) or a table vtype -> share"),
     _P("driver_population", "drivers.population", None, False, _name_or_table,
        "driver population: a name of data/driver_populations.toml or a table of spreads "
        "(preview_time_spread_s, sampling_period_spread_s)"),
+    # 0.05-1.5 = coupling.scenario's range (road.friction_coefficient)
     _P("friction", "road.friction_coefficient", None, False, _number(0.05, 1.5),
        "tyre-road friction coefficient mu [-]"),
     _P("policy", "policy", None, True, _policy,
@@ -127,10 +130,13 @@ PARAMETERS: dict[str, Parameter] = {p.name: p for p in [
     _P("barrier_layout", "network.site_file", None, True, _site_file,
        "wind-barrier layout: a site file with the layout's barriers (studies.barriers.write_layout_site)"),
     _P("mode", "scenario.mode", "--mode", True, _mode, "coupling mode: 'fast' or 'interactive'"),
-    _P("end_s", "scenario.end_s", "--end", True, _number(0.0, 1e7, low_open=True), "simulated time after warm-up [s]"),
+    _P("end_s", "scenario.end_s", "--end", True, _number(0.0, 1e7, low_open=True),
+       "absolute SUMO end time [s], warm-up included (scenario.end_s; the coupled, measured part runs from "
+       "begin_s + demand.warmup_s to end_s, so end_s must exceed that: 300 s with the defaults)"),
     _P("aero_coefficient_scale", "physics.aero_coefficient_scale", None, False,
        _number(*AERO_SCALE_RANGE), "factor on all aerodynamic coefficients [-] (sensitivity; 0: no wind loads)"),
-    _P("preview_time_s", "drivers.preview_time_s", None, False, _number(0.1, 5.0),
+    # 0.2-5 s = coupling.scenario's range (drivers.preview_time_s; scenario.py exports no constant for it)
+    _P("preview_time_s", "drivers.preview_time_s", None, False, _number(0.2, 5.0),
        "driver preview time tau [s] (sensitivity)"),
     _P("shelter_factor_scale", "site.shelter_factor_scale", None, False, _number(*SHELTER_SCALE_RANGE),
        "factor on the site's shelter factors [-] (sensitivity)"),

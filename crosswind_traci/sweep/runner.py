@@ -71,9 +71,10 @@ def _check_outputs(folder: Path) -> str | None:
         meta = json.loads((folder / "run.json").read_text(encoding="utf-8"))
     except (OSError, ValueError) as exc:
         return f"run.json unreadable: {exc}"
-    complete = meta.get("complete", meta.get("completeness", {}).get("complete", True)
-                        if isinstance(meta.get("completeness"), dict) else True)
-    if complete is False:
+    # `crosswind run` (coupling/run.py) writes "complete" from its first run.json on (false until the run
+    # ends, true after) and the stand-in writes true; a custom sweep.command that writes no such key is
+    # judged by its exit status and outputs alone
+    if meta.get("complete", True) is False:
         return "run.json marks the run incomplete"
     return None
 
@@ -122,7 +123,9 @@ def execute_run(task: dict) -> dict:
         with _LIVE_LOCK:
             _LIVE.add(proc)
         result["pid"] = proc.pid
-        (tmp / "pid").write_text(str(proc.pid))
+        # written whole, then renamed: whoever sees tmp/pid (a supervisor, a test killing the run) reads a pid
+        (tmp / "pid.part").write_text(str(proc.pid))
+        os.replace(tmp / "pid.part", tmp / "pid")
         try:
             returncode = proc.wait(timeout=float(task["timeout_s"]))
         except subprocess.TimeoutExpired:

@@ -11,7 +11,8 @@ A sweep file::
     # common_random_numbers = ["policy", "barrier_layout", "mode", "end_s"]  # left out of the seed
 
     [fixed]                 # the same for every run
-    end_s = 60
+    end_s = 360             # absolute SUMO end time, warm-up included: 60 s coupled after the default
+                            # 300 s warm-up (crosswind run refuses end_s <= begin_s + demand.warmup_s)
 
     [grid]                  # the cartesian product of these lists
     wind_speed_mps = [15.0, 25.0]

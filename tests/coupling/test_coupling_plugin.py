@@ -110,7 +110,27 @@ def test_plugin_left_hand_sign_and_protrusion_and_conflict(straight_nets, tmp_pa
     conf = [r for r in rows if r["event_type"] == "conflict" and r["vehicle_id"] == "v0"]
     assert conf and conf[0]["other_vehicle"] == "v1"
     assert conf[0]["unmitigated_upper_bound"] is True  # fast mode
-    assert conf[0]["conflict_kind"] in ("contact", "near_miss", "proximity")
+    # v0 and v1 are identical, side by side and pushed alike: both offsets are equal at every step, so their
+    # centres stay one lane width (3.6 m) apart and the gap is 3.6 - 2 h, h = the outline's half-extent
+    # W/2 cos(psi) + L/2 |sin(psi)| (events.outline_half_width_m). Without yaw that is 3.6 - 1.7 = 1.9 m; the
+    # stub's yaw (offset rate / speed) is largest when v0 first protrudes, which gives the minimum
+    # (measured 1.78 m at yaw 0.026 rad): farther than the 0.6 m near-miss gap, so a "proximity"
+    off = {}
+    for t_s, v, o in c.offset_log:
+        off.setdefault(v, []).append((t_s, o))
+    t0, y0 = np.array(off["v0"]).T
+    t1, y1 = np.array(off["v1"]).T
+    np.testing.assert_array_equal(t0, t1)
+    np.testing.assert_allclose(y0, y1, atol=1e-12)
+    yaw = np.diff(y0, prepend=0.0) / 0.1 / 27.78  # the stub's yaw; both at the net's limit (sigma 0)
+    h = 0.5 * 1.7 * np.cos(yaw) + 0.5 * 4.5 * np.abs(np.sin(yaw))
+    protruding = np.abs(y0) + h - 3.6 / 2 > 0.0
+    assert protruding.any()
+    expected_gap = float(np.min((3.6 - 2.0 * h)[protruding]))
+    assert 3.6 - 1.7 - 4.5 * np.abs(yaw).max() < expected_gap < 3.6 - 1.7
+    assert conf[0]["min_lateral_gap_m"] == pytest.approx(expected_gap, abs=1e-6)
+    assert conf[0]["conflict_kind"] == "proximity"
+    assert np.isinf(conf[0]["lateral_ttc_s"])  # the same lateral speed: never closing
     # v1 on the outer lane 0 pushed left protrudes onto the hard shoulder
     p1 = [r for r in rows if r["event_type"] == "protrusion" and r["vehicle_id"] == "v1"]
     assert all(r["beyond"] == "shoulder" for r in p1)
@@ -213,3 +233,35 @@ def test_sumo_overtakes_inside_a_zone(straight_nets, tmp_path, mode):
         t.close()
     assert 1 in lanes and ahead  # it changed to the left lane and passed
     assert c.lane_changes["sumo"] >= 1 and c.lane_changes["wind_crossings"] == 0
+
+
+def test_policy_speed_limit_caps_and_restores_each_lanes_own_limit(straight_nets):
+    """coupling.policy on a net whose lanes of one edge have different limits (a slower lane 1): a posted
+    limit caps each lane at min(own, limit) and lifting it gives every lane back its own limit, not lane 0's.
+    A recording stand-in for traci.lane/edge (the SUMO side is covered by test_coupling_policy_sumo.py)."""
+    from crosswind_traci.coupling.policy import PolicyController
+    from crosswind_traci.coupling.scenario import PolicyConfig, ThresholdRule
+
+    own = {"e_0": 33.33, "e_1": 22.22}  # 120 and 80 km/h
+    speeds = dict(own)
+    traci_stub = SimpleNamespace(
+        lane=SimpleNamespace(getMaxSpeed=lambda lane: speeds[lane], setMaxSpeed=speeds.__setitem__),
+        edge=SimpleNamespace(getLaneNumber=lambda e: 2))
+    reading = {"mps": 0.0}
+    wind = SimpleNamespace(anemometer_reading=lambda t: reading["mps"])
+    site = SimpleNamespace(anemometers=[SimpleNamespace(name="A1")], net_file=straight_nets["right"],
+                           carriageways=[CW], carriageway=lambda name: CW)
+    rules = (ThresholdRule(15.0, 12.0, 0.0, speed_kmh=100.0), ThresholdRule(20.0, 17.0, 0.0, speed_kmh=60.0))
+    pc = PolicyController(traci_stub, PolicyConfig(anemometer="A1", lag_s=0.0, speed_limits=rules), site, wind,
+                          [ZONE])
+    assert pc.limit_edges == ["e"]
+    reading["mps"] = 16.0  # 100 km/h: lane 0 capped, lane 1 (80 km/h) keeps its own, lower limit
+    pc.step(10.0)
+    assert speeds == pytest.approx({"e_0": 100 / 3.6, "e_1": 22.22})
+    reading["mps"] = 21.0  # 60 km/h on both
+    pc.step(20.0)
+    assert speeds == pytest.approx({"e_0": 60 / 3.6, "e_1": 60 / 3.6})
+    reading["mps"] = 5.0  # both lifted: each lane back to its own limit
+    pc.step(30.0)
+    assert [e["on"] for e in pc.log] == [True, True, False, False]
+    assert speeds == own

@@ -27,12 +27,17 @@ def test_larger_aero_scale_lowers_the_protrusion_threshold():
     assert high <= base / np.sqrt(1.3) + FAST["grid_step_mps"]
 
 
-def test_threshold_matches_the_characteristic_curve_bisection():
-    """Phase 0, the vectorised grid search agrees with studies.characteristic's bisection within the grids."""
+@pytest.mark.parametrize("vehicle", ["compact_car", "box_truck_empty"])
+def test_threshold_matches_the_characteristic_curve_bisection(vehicle):
+    """Phase 0, the vectorised grid search agrees with studies.characteristic's bisection within the grids.
+
+    The truck has its own driver file (data/drivers/box_truck_empty.toml): both sides must drive it with the
+    class's own default driver (as the coupling does), not the paper's car driver."""
     from crosswind_traci.studies.characteristic import critical_wind_speed
 
-    mine = S.protrusion_threshold("compact_car", speed_kmh=100.0, phases=1, grid_step_mps=0.25, grid_max_mps=30.0)
-    ref = critical_wind_speed("compact_car", 100.0, 90.0, "protrusion", tolerance_mps=0.25, max_wind_mps=30.0)
+    mine = S.protrusion_threshold(vehicle, speed_kmh=100.0, phases=1, grid_step_mps=0.25, grid_max_mps=30.0)
+    ref = critical_wind_speed(vehicle, 100.0, 90.0, "protrusion", tolerance_mps=0.25, max_wind_mps=30.0)
+    assert np.isfinite(ref), vehicle  # a finite threshold inside the grid, else the comparison is empty
     assert abs(mine["threshold_mps"] - ref) <= 0.5
 
 

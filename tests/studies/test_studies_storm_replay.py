@@ -130,10 +130,20 @@ def test_compressed_shipped_storm_runs_and_its_timeline_lines_up(tmp_path):
     order = [(a["rule"], bool(a["on"])) for _, a in actions.iterrows()]
     assert order[:2] == [("speed_limit[0]", True), ("closure", True)]  # the limit comes first on the way up
     assert ("closure", False) in order  # and the road reopens as the storm passes
-    on = actions[actions["on"].astype(bool)]
-    thresholds = {"speed_limit[0]": 20.0, "closure": 25.0}
-    assert all(r["reading_mps"] >= thresholds[r["rule"]] for _, r in on.iterrows())  # acts on the reading
-    _, start, end = S.scenario_dict(study, True)
+    scenario, start, end = S.scenario_dict(study, True)
+    # the rules' levels as the run got them (the study's [policy], compressed: the levels are unchanged),
+    # under PolicyController's rule names
+    pol = scenario["policy"]
+    rules = {f"speed_limit[{i}]": r for i, r in enumerate(pol.get("speed_limit", []))}
+    rules.update({f"ban[{i}]": r for i, r in enumerate(pol.get("ban", []))})
+    if "closure" in pol:
+        rules["closure"] = pol["closure"]
+    assert {"speed_limit[0]", "closure"} <= set(rules)
+    assert pol["closure"]["threshold_mps"] == study.policy["closure"]["threshold_mps"]
+    switched = actions["on"].astype(bool)
+    # each switch acts on the reading: on at or above its threshold, off below its release level
+    assert all(r["reading_mps"] >= rules[r["rule"]]["threshold_mps"] for _, r in actions[switched].iterrows())
+    assert all(r["reading_mps"] < rules[r["rule"]]["release_mps"] for _, r in actions[~switched].iterrows())
     aligned = S.align_events(events, actions, end)
     summ = S.regime_summary(aligned, actions, start, end)
     assert summ["duration_h"].sum() == pytest.approx((end - start) / 3600.0)

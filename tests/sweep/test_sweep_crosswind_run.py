@@ -72,6 +72,19 @@ def _tables(out):
     return ev, ex
 
 
+def _lock_free(out: Path) -> bool:
+    """Whether no process holds the sweep's lock on ``out`` (engine.py's flock on .sweep.lock)."""
+    import fcntl
+
+    with open(out / ".sweep.lock", "a") as handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return False
+        fcntl.flock(handle, fcntl.LOCK_UN)
+        return True
+
+
 def _wait_for(predicate, timeout):
     end = time.time() + timeout
     while time.time() < end:
@@ -108,14 +121,21 @@ def test_smoke_sweep_resumes_after_kills_with_every_run_once_and_the_same_result
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     assert len(list((out / "runs").glob("run-*"))) < 8
+    # the killed sweep's pool workers (forked: they share its lock on the output folder) die shortly after it;
+    # on a loaded machine that takes a moment, and a resume before then is (rightly) refused as a second sweep
+    assert _wait_for(lambda: _lock_free(out), 60), "the killed sweep's workers still hold its lock"
 
     result = run_sweep(spec, out, workers=2, progress=False)
     assert result.complete, result.completeness
     states = {p.stem: json.loads(p.read_text()) for p in (out / "state").glob("*.json")}
     assert len(states) == 8 and all(s["state"] == "done" for s in states.values())
     assert any(h["state"] == "crashed" for s in states.values() for h in s["history"])
-    for a, b in zip(_tables(out), _tables(ref_dir)):
-        assert len(a) > 0 or len(b) == 0
+    resumed, ref = _tables(out), _tables(ref_dir)
+    # the comparison must compare something: every run's exposure rows (zone passages of its 30 s) are there
+    ids = {r.run_id for r in spec.runs}
+    for exposure in (resumed[1], ref[1]):
+        assert len(exposure) > 0 and set(exposure["run_id"]) == ids
+    for a, b in zip(resumed, ref):
         pd.testing.assert_frame_equal(a, b)
 
 

@@ -234,3 +234,19 @@ def test_changing_the_seed_rule_of_a_sweep_directory_is_refused(tmp_path):
     path = _write_sweep(tmp_path, speeds=(15.0,), replicates=1, extra="common_random_numbers = []")
     with pytest.raises(ConfigError, match="reseed"):
         run_sweep(load_sweep(path), out, workers=1, progress=False)
+
+
+def test_run_json_marked_incomplete_fails_the_run(tmp_path):
+    """The runner's output check: `"complete": false` in run.json (as `crosswind run` leaves it when the
+    run did not end) is a failure, true is done, and a run.json without the key (a custom command) is
+    judged by its outputs alone; a missing output is named."""
+    from crosswind_traci.sweep.runner import REQUIRED_OUTPUTS, _check_outputs
+
+    for name in REQUIRED_OUTPUTS:
+        (tmp_path / name).write_text("x")
+    for meta, problem in (({"complete": False}, "incomplete"), ({"complete": True}, None), ({}, None)):
+        (tmp_path / "run.json").write_text(json.dumps(meta))
+        got = _check_outputs(tmp_path)
+        assert (got is None) if problem is None else (problem in got), (meta, got)
+    (tmp_path / "events.parquet").unlink()
+    assert "events.parquet" in _check_outputs(tmp_path)

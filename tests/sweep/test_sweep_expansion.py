@@ -151,3 +151,20 @@ def test_driver_population_lands_on_the_scenario_key_a_run_reads():
         raw = tomllib.loads(run_scenario_text(base, run.parameters))
         spreads.append(load_scenario(raw, base_dir=track).drivers.preview_time_spread_s)
     assert spreads[0] == 0.0 and spreads[1] > 0.0
+
+
+@pytest.mark.parametrize("name, refused, accepted", [
+    ("preview_time_s", 0.15, 0.2),   # coupling.scenario: drivers.preview_time_s 0.2-5 s
+    ("demand_scale", 0.005, 0.01),   # coupling.scenario: demand.scale [0.01, 10]
+])
+def test_sweep_ranges_are_the_scenario_loaders(name, refused, accepted):
+    """A value the coupling's scenario loader would refuse is refused when the sweep is expanded (naming the
+    field), not at run time; the loader's own lower bound is accepted."""
+    with pytest.raises(ConfigError) as info:
+        _sweep(grid={name: [refused]})
+    assert info.value.field == f"grid.{name}" and "s.toml" in str(info.value)
+    with pytest.raises(ConfigError) as info:
+        _sweep(grid={"wind_speed_mps": [10.0]}, fixed={name: refused})
+    assert info.value.field == f"fixed.{name}"
+    spec = _sweep(grid={name: [accepted]})
+    assert [r.parameters[name] for r in spec.runs] == [accepted]
