@@ -12,7 +12,8 @@ import numpy as np
 
 from _common import add_common, run_table
 from crosswind_traci.studies.report import Report
-from crosswind_traci.studies.risk_study import reading_per_u10, risk_curves_from_sweep, risk_report, risk_sweep
+from crosswind_traci.studies.risk_study import (TOLERABLE_PER_MVKM, reading_per_u10, risk_curves_from_sweep, risk_report,
+                                                 risk_sweep)
 
 
 def main(argv=None):
@@ -21,7 +22,8 @@ def main(argv=None):
     p.add_argument("--directions", type=float, nargs="+", default=[0.0])
     p.add_argument("--replicates", type=int, default=2)
     p.add_argument("--end", type=float, default=900.0, help="SUMO end time per run [s] (counting from 300 s)")
-    p.add_argument("--tolerable", type=float, default=10.0, help="tolerable rate per million vehicle-km")
+    p.add_argument("--tolerable", type=float, default=TOLERABLE_PER_MVKM,
+                   help="tolerable rate per million vehicle-km (illustrative assumption, not a regulatory value)")
     p.add_argument("--no-speed-limits", action="store_true", help="skip the 80/50 km/h runs")
     p.add_argument("--mode", default="fast", choices=("fast", "interactive"))
     a = p.parse_args(argv)

@@ -20,8 +20,9 @@ import numpy as np
 #: default activation gust [m/s] (GLOSSARY: chosen so that no vehicle class can protrude below it).
 #: Measured with the physics core of 2026-12-14 (``tests/coupling/test_coupling_zones.py`` checks it for
 #: every shipped class): a crosswind *step from calm* to this speed, held 30 s, at 60-120 km/h and two
-#: driver phases, moves no class's outline across a 3.6 m lane's marking. The binding class is the empty
-#: box truck (0.55 m of margin, ~0.38 m of deviation per m/s of step: it protrudes from ~1.5 m/s), so the
+#: driver phases, each class with its own driver, moves no class's outline across a 3.6 m lane's marking.
+#: The binding class is the empty box truck (0.55 m of margin, 0.24 m of it used at a 1 m/s step: it
+#: protrudes from a ~2.3 m/s step; car 8.4, van 3.9, laden truck 4.2, coach 4.0 m/s), so the
 #: zones cover all but calm road (tunnels) whenever there is wind; a step from calm is the worst case of
 #: what a vehicle outside a zone could meet, since inside a zone it is trimmed to the local mean.
 DEFAULT_ACTIVATION_GUST_MPS = 1.0
