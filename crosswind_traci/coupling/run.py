@@ -225,7 +225,8 @@ def run_scenario(path_or_config, out_dir, *, end_s: float | None = None, seed: i
     site = load_site(scenario.site_file, net_file=scenario.net_file)
     scenario, site, fleet = apply_perturbations(scenario, site, fleet, wind)
     if coupled:
-        scenario.drivers.check(dict(scenario.vtype_classes).values(), file=scenario.file)
+        scenario.drivers.check(dict(scenario.vtype_classes).values(), file=scenario.file,
+                               aero_scale=scenario.aero_coefficient_scale)
     warm_end = scenario.begin_s + scenario.warmup_s
     if load_state is None and scenario.end_s <= warm_end:
         raise ConfigError("scenario.end_s", scenario.end_s, f"> begin_s + demand.warmup_s = {warm_end} s",

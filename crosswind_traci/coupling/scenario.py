@@ -139,23 +139,23 @@ class DriverConfig:
                                 preview_time_spread_s=self.preview_time_spread_s,
                                 sampling_period_spread_s=self.sampling_period_spread_s)
 
-    def check(self, vehicle_classes, file=None) -> None:
-        """Verify every driver the population can draw for each class (physics.driver.check_population),
-        before SUMO starts: a spread that leaves a class's stable set is an error here, not a failed
-        vehicle mid-run (and the verified box spares each drawn driver its own stability check)."""
-        if not (self.preview_time_spread_s or self.sampling_period_spread_s):
-            return  # one driver per class but for the phase: Fleet checks it once
+    def check(self, vehicle_classes, file=None, aero_scale: float = 1.0) -> None:
+        """Verify every driver the population can draw for each class (physics.driver.check_population, with
+        the run's aerodynamic scale: stronger aerodynamics can destabilise a driver), before SUMO starts: an
+        unstable population is an error here, not a failed vehicle mid-run (and the verified box spares each
+        drawn driver its own stability check)."""
         from ..physics.driver import check_population
 
         spreads = {"preview_time_spread_s": self.preview_time_spread_s,
                    "sampling_period_spread_s": self.sampling_period_spread_s}
         for cls in sorted(set(vehicle_classes)):
             try:
-                check_population(cls, self.population())
+                check_population(cls, self.population(), aero_scale=aero_scale)
             except ConfigError as err:
-                raise ConfigError("drivers.population", spreads,
-                                  f"spreads whose every driver is stable for class {cls!r}: {err.allowed}",
-                                  file=file) from None
+                field = "drivers.population" if any(spreads.values()) else "physics.aero_coefficient_scale"
+                raise ConfigError(field, spreads if any(spreads.values()) else aero_scale,
+                                  f"drivers that are stable for class {cls!r} at aerodynamic scale {aero_scale:g}: "
+                                  f"{err.allowed}", file=file) from None
 
 
 @dataclass(frozen=True)

@@ -344,3 +344,19 @@ def test_unstable_driver_population_stops_before_sumo_starts(tmp_path, monkeypat
         R.run_scenario(_scenario_file(tmp_path, raw, d), tmp_path / "out")
     assert info.value.field == "drivers.population" and "compact_car" in info.value.allowed
     assert str(info.value.file).endswith("scenario.toml")
+
+
+def test_aero_scale_that_destabilises_a_driver_stops_before_sumo_starts(tmp_path, monkeypatch):
+    """The paper driver on the compact car leaves its stable set at 130 km/h from an aerodynamic scale of
+    ~1.35 (physics.driver.check_driver with aero_scale): a run refuses it before SUMO starts."""
+    from crosswind_traci.coupling import run as R
+
+    def no_sumo(*a, **k):
+        raise AssertionError("SUMO was started")
+
+    monkeypatch.setattr(R, "_sumo_module", no_sumo)
+    raw, d = _track_raw()
+    raw["physics"] = {"aero_coefficient_scale": 2.0}
+    with pytest.raises(ConfigError) as info:
+        R.run_scenario(_scenario_file(tmp_path, raw, d), tmp_path / "out")
+    assert info.value.field == "physics.aero_coefficient_scale" and "compact_car" in info.value.allowed
