@@ -4,8 +4,8 @@ A conflict is a protrusion into an adjacent lane of the same direction while a v
 overlaps the protruding one longitudinally. For each pair: the minimum lateral gap between the two outlines
 (negative = overlap) and the lateral time-to-collision (gap / closing lateral speed). Lateral offsets are
 the glossary's (positive to the left of travel, from the centre of each vehicle's own lane); outlines are
-the length x width rectangles turned by the yaw angle (:func:`~crosswind_traci.coupling.events.
-outline_half_width_m`). Pure functions over arrays or scalars; the coupling gathers their inputs.
+the length x width rectangles turned by the yaw angle (:func:`~crosswind_traci.coupling.outline.
+outline_extents_m`, the events' geometry). Pure functions over arrays or scalars; the coupling gathers their inputs.
 """
 from __future__ import annotations
 
@@ -82,16 +82,16 @@ def overlaps_longitudinally(front_m, length_m, other_front_m, other_length_m) ->
     return other_front_m > front_m - length_m and other_front_m - other_length_m < front_m
 
 
-def lateral_gap_m(to_left: bool, lane_width_m, offset_m, half_width_m, other_offset_m, other_half_width_m):
+def lateral_gap_m(to_left: bool, lane_width_m, left_m, right_m, other_left_m, other_right_m):
     """Minimum lateral gap between a vehicle's outline and its neighbour's in the adjacent lane [m].
 
     Notes
     -----
-    With lane width :math:`w`, offsets :math:`y` (from each lane's centre, positive left) and outline
-    half-extents :math:`h` (ego :math:`e`, other :math:`o`), a neighbour on the left lies at
-    :math:`w + y_o` and a neighbour on the right at :math:`-w + y_o` from the ego lane's centre:
+    With lane width :math:`w` and each outline's extents :math:`y_{left}, y_{right}` from its own lane's
+    centre (positive left; :func:`~crosswind_traci.coupling.outline.outline_extents_m`), a neighbour on the
+    left lies :math:`w` to the left of the ego lane's centre and one on the right :math:`w` to the right:
 
-    .. math:: g_{left} = (w + y_o - h_o) - (y_e + h_e), \\quad g_{right} = (y_e - h_e) - (-w + y_o + h_o)
+    .. math:: g_{left} = (w + y_{o,right}) - y_{e,left}, \\quad g_{right} = y_{e,right} - (-w + y_{o,left})
 
     Parameters
     ----------
@@ -99,10 +99,10 @@ def lateral_gap_m(to_left: bool, lane_width_m, offset_m, half_width_m, other_off
         The neighbour's lane lies beyond the ego's left marking.
     lane_width_m : float
         Width of the ego's lane [m] (the lanes of one edge are taken equally wide).
-    offset_m, other_offset_m : float
-        Lateral offsets of ego and neighbour from their own lanes' centres [m], positive left.
-    half_width_m, other_half_width_m : float
-        Lateral half-extents of their outlines [m].
+    left_m, right_m : float
+        The ego outline's extents from its lane's centre [m].
+    other_left_m, other_right_m : float
+        The neighbour outline's extents from its own lane's centre [m].
 
     Returns
     -------
@@ -110,8 +110,8 @@ def lateral_gap_m(to_left: bool, lane_width_m, offset_m, half_width_m, other_off
         The gap [m]; <= 0: the outlines touch or overlap.
     """
     if to_left:
-        return (lane_width_m + other_offset_m - other_half_width_m) - (offset_m + half_width_m)
-    return (offset_m - half_width_m) - (-lane_width_m + other_offset_m + other_half_width_m)
+        return (lane_width_m + other_right_m) - left_m
+    return right_m - (-lane_width_m + other_left_m)
 
 
 def closing_speed_mps(to_left: bool, rate_mps, other_rate_mps):

@@ -1,98 +1,58 @@
-"""Events (docs/glossary.md, "Events"): protrusions, conflicts, lift-off and its warning, sideslip.
+"""Events (docs/glossary.md, "Events"): the event types, their levels, and the tracker of open events and rows.
 
-The geometry is vectorised over all vehicles in zones (:func:`outline_half_width_m`,
-:func:`marking_excursions_m`); the bookkeeping of open events (start, peak, end) runs only for the few
-vehicles that have one. One row per event, columns :data:`EVENT_COLUMNS`.
+One row per event, columns :data:`EVENT_COLUMNS`; the types (:data:`EVENT_TYPES`), as the coupling records
+them at each step for every simulated vehicle (the assembly: :mod:`~crosswind_traci.coupling.step_events`):
 
-Protrusion
-    The body outline (length x width rectangle, turned by the yaw angle relative to the lane) crosses a
-    lane marking. The outline is centred on the centre of gravity's lateral position: the body centre
-    lies ``d = L/2 - x_cg`` ahead of the c.g., which moves it sideways by ``d sin(psi)``; with ``|psi|``
-    of a few degrees and ``|d|`` < 1 m that is < 5 cm and is neglected (stated assumption). Lateral
-    half-extent of the turned rectangle: ``h = W/2 |cos psi| + L/2 |sin psi|``. Excursion beyond the left
-    marking ``y + h - w/2``, beyond the right one ``-(y - h) - w/2`` (y = lateral offset, positive left;
-    w = lane width). Recorded per side with what lies beyond: ``lane`` (an adjacent lane of the same
-    direction), ``shoulder`` (the outer edge) or ``median`` (the inner edge).
-Conflict
-    A protrusion into an adjacent lane while a vehicle in that lane overlaps it longitudinally: minimum
-    lateral gap between the outlines (negative = overlap), lateral time-to-collision (gap / closing
-    lateral speed; inf when not closing), ``contact`` (gap <= 0) or ``near_miss`` (0 < gap < near-miss
-    gap, default 0.6 m = SUMO's default minGapLat) or ``proximity`` (farther).
-Lift-off
-    load transfer ratio >= 1 on any axle; warning >= 0.9.
-Sideslip
-    an axle's lateral force demand reaches its friction limit (the physics core's flag).
+``protrusion``
+    The body outline (:mod:`~crosswind_traci.coupling.outline`: the length x width rectangle turned by the
+    yaw angle, its exact corners) crosses a lane marking; per side, with what lies beyond (``lane``,
+    ``shoulder``, ``median``). The excursion is capped at the road width beyond the marking.
+``conflict``
+    A protrusion into an adjacent lane while a vehicle there overlaps longitudinally: minimum lateral gap
+    between the two outlines, lateral time-to-collision, ``contact`` (gap <= 0), ``near_miss`` (0 < gap <
+    the near-miss gap, default 0.6 m = SUMO's default minGapLat) or ``proximity``.
+``ltr_warning``
+    An axle's load transfer ratio >= 0.9 (:data:`~crosswind_traci.physics.incidents.LTR_WARNING_LEVEL`,
+    EN 14067-6's wheel-unloading level) at some instant of a step (``Fleet.peak_axle_ltr``).
+``wheel_lift``
+    A warning: an axle's load transfer ratio reaches 1 (the wheels of one side of that axle unloaded).
+``sideslip_warning``
+    An axle at its friction limit (``Fleet.friction_use`` >= ``SLIDE_FRACTION``), shorter than the hold.
+``lift_off``, ``sideslip`` (incidents)
+    The vehicle's load transfer ratio >= 1, or an axle at its friction limit, held for 0.5 s
+    (:data:`~crosswind_traci.physics.incidents.INCIDENT_HOLD_S`): the row runs from the hold's onset to the
+    incident.
+``road_departure`` (an incident)
+    The outline reaches the edge of the road beyond a marking (the hard shoulder's outer edge or the
+    median barrier): the excursion equals the whole width beyond the marking.
+
+After an incident the vehicle leaves the physics and the traffic: its open events close at the incident
+time and none of its later events is counted.
 """
 from __future__ import annotations
 
 import numpy as np
 
+from ..physics.incidents import INCIDENT_HOLD_S, LTR_WARNING_LEVEL, SLIDE_FRACTION, WHEEL_LIFT_LTR
+from .outline import marking_excursions_m, outline_half_width_m
+
+__all__ = ["EVENT_COLUMNS", "EVENT_TYPES", "INCIDENT_TYPES", "WARNING_TYPES", "BEYOND", "EventTracker",
+           "beyond_marking_codes", "beyond_name", "classify_gap", "INCIDENT_HOLD_S", "LTR_WARNING_LEVEL",
+           "SLIDE_FRACTION", "WHEEL_LIFT_LTR", "marking_excursions_m", "outline_half_width_m"]
+
 EVENT_COLUMNS = (
     "run_id", "vehicle_id", "vehicle_class", "event_type", "direction", "zone", "feature_kind", "side",
     "beyond", "start_time_s", "end_time_s", "duration_s", "chainage_m", "peak_excursion_m", "peak_ltr",
-    "other_vehicle", "min_lateral_gap_m", "lateral_ttc_s", "conflict_kind", "local_mean_mps",
-    "local_gust_mps", "anemometer_mean_mps", "mode", "unmitigated_upper_bound",
+    "peak_friction_use", "other_vehicle", "min_lateral_gap_m", "lateral_ttc_s", "conflict_kind",
+    "local_mean_mps", "local_gust_mps", "anemometer_mean_mps", "mode", "unmitigated_upper_bound",
 )
 
-EVENT_TYPES = ("protrusion", "conflict", "lift_off", "lift_off_warning", "sideslip")
-
-#: docs/glossary.md: lift-off at LTR >= 1, warning at >= 0.9
-LIFT_OFF_LTR = 1.0
-LIFT_OFF_WARNING_LTR = 0.9
-
-
-def outline_half_width_m(length_m, width_m, yaw_rad):
-    """Lateral half-extent of a vehicle's outline: its length x width rectangle turned by the yaw angle.
-
-    Notes
-    -----
-    .. math:: h = \\frac{W}{2} |\\cos \\psi| + \\frac{L}{2} |\\sin \\psi|
-
-    The outline is centred on the centre of gravity's lateral position (the body centre's sideways shift
-    ``(L/2 - x_cg) sin(psi)`` is < 5 cm at a few degrees of yaw and neglected).
-
-    Parameters
-    ----------
-    length_m, width_m : float or array
-        The body's length and width [m].
-    yaw_rad : float or array
-        Yaw angle relative to the lane [rad].
-
-    Returns
-    -------
-    float or ndarray
-        h [m]
-    """
-    yaw = np.asarray(yaw_rad, dtype=float)
-    return 0.5 * np.asarray(width_m) * np.abs(np.cos(yaw)) + 0.5 * np.asarray(length_m) * np.abs(np.sin(yaw))
-
-
-def marking_excursions_m(offset_left_m, half_width_m, lane_width_m):
-    """Distance of the outline beyond the left and the right lane marking (> 0: protruding).
-
-    Notes
-    -----
-    With the lateral offset :math:`y` (positive left), the outline's half-extent :math:`h` and the lane
-    width :math:`w`: beyond the left marking :math:`y + h - w/2`, beyond the right one :math:`-(y - h) - w/2`.
-
-    Parameters
-    ----------
-    offset_left_m : float or array
-        Lateral offset of the centre of gravity from the lane centre [m], positive left.
-    half_width_m : float or array
-        The outline's lateral half-extent [m] (:func:`outline_half_width_m`, computed once per step and
-        reused for the conflicts' gaps).
-    lane_width_m : float or array
-        Lane width [m].
-
-    Returns
-    -------
-    tuple of ndarray
-        (left, right) excursions [m].
-    """
-    y = np.asarray(offset_left_m, dtype=float)
-    half_lane = 0.5 * np.asarray(lane_width_m, dtype=float)
-    return y + half_width_m - half_lane, -(y - half_width_m) - half_lane
+#: the warnings (docs/glossary.md): counted, the vehicle simulated on
+WARNING_TYPES = ("ltr_warning", "wheel_lift", "sideslip_warning")
+#: the incidents: after one the vehicle leaves the physics and the traffic
+INCIDENT_TYPES = ("lift_off", "sideslip", "road_departure")
+#: every event type of ``events.parquet``
+EVENT_TYPES = ("protrusion", "conflict") + WARNING_TYPES + INCIDENT_TYPES
 
 
 #: what lies beyond a marking, by the codes of :func:`beyond_marking_codes`
@@ -251,7 +211,7 @@ class EventTracker:
                 self._close(key, t_s)
 
     def update_flags(self, t_s: float, event_type: str, flags, values, vehicle_ids, info, peak_field: str):
-        """Open, extend or close one kind of per-vehicle event (lift-off, its warning, sideslip).
+        """Open, extend or close one kind of per-vehicle warning (LTR warning, wheel lift, sideslip warning).
 
         Parameters
         ----------
@@ -262,13 +222,13 @@ class EventTracker:
         flags : array_like of bool
             Whether the condition holds for each vehicle row now.
         values : array_like of float
-            The value whose peak the event records (the load transfer ratio), per row.
+            The value whose peak the event records (an axle's load transfer ratio, friction use), per row.
         vehicle_ids : sequence of str
             SUMO id of each row.
         info : callable
             ``info(row) -> dict``: the row's description (called only when one of its events opens).
         peak_field : str
-            The event column of the peak (``peak_ltr``).
+            The event column of the peak (``peak_ltr``, ``peak_friction_use``).
         """
         rows = np.flatnonzero(np.asarray(flags)).tolist()
         if not rows and not self._open_by_type[event_type]:
@@ -342,8 +302,34 @@ class EventTracker:
                 {"min_lateral_gap_m": float(gap), "lateral_ttc_s": float(ttc)})
         self._close_missing(t_s, ("conflict",), active)
 
+    def record_incident(self, vehicle_id: str, event_type: str, start_time_s: float, time_s: float,
+                        description: dict, peaks: dict) -> None:
+        """Close a vehicle's open events at its incident and add the incident's row.
+
+        Parameters
+        ----------
+        vehicle_id : str
+            SUMO vehicle id.
+        event_type : str
+            One of :data:`INCIDENT_TYPES`.
+        start_time_s : float
+            The onset of the held condition (the incident time for a road departure) [s].
+        time_s : float
+            The incident time [s]: the vehicle's open events end here.
+        description : dict
+            The row's description (vehicle, class, zone, feature kind, chainage, winds).
+        peaks : dict
+            Its peak columns (``peak_ltr``, ``peak_friction_use``, ``peak_excursion_m``, ``side``, ``beyond``).
+        """
+        if event_type not in INCIDENT_TYPES:
+            raise ValueError(f"event_type {event_type!r}; allowed: {INCIDENT_TYPES}")
+        self.close_vehicle(vehicle_id, time_s)
+        self._finish({**description, **peaks, "event_type": event_type, "start_time_s": float(start_time_s),
+                      "end_time_s": float(time_s)})
+
     def close_vehicle(self, vehicle_id: str, t_s: float):
-        """Close the open events of a vehicle that leaves its zone.
+        """Close the open events of a vehicle that leaves the physics (handed back to SUMO, gone, or an
+        incident).
 
         Parameters
         ----------

@@ -24,7 +24,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .events import EVENT_COLUMNS
+from .events import EVENT_COLUMNS, EVENT_TYPES
 
 EXPOSURE_COLUMNS = ("run_id", "vehicle_class", "zone", "direction", "feature_kind", "local_mean_bin_mps",
                     "anemometer_mean_mps", "vehicle_km", "passages")
@@ -244,7 +244,6 @@ def write_outputs(out_dir: Path, *, run_id: str, mode: str, event_rows, exposure
     info = dict(info)
     info.setdefault("notes", []).append(mode_note(mode))
     info["counts"] = {**info.get("counts", {}),
-                      **{f"events_{k}": int((ev["event_type"] == k).sum()) for k in
-                         ("protrusion", "conflict", "lift_off", "lift_off_warning", "sideslip")}}
+                      **{f"events_{k}": int((ev["event_type"] == k).sum()) for k in EVENT_TYPES}}
     write_run_json(paths["run"], info)
     return paths

@@ -13,11 +13,21 @@ Usage (libsumo, or ``traci`` over a socket: the same calls)::
     coupling.finish()              # closes open events; coupling.events.rows, coupling.exposure_rows()
     traci.close()
 
-Each :meth:`CrosswindCoupling.step` reads the vehicles on the zones' edges only (never every vehicle of
-the network), closes the vehicles that left a zone, opens a physics state for those that entered one
-(trimmed to the local mean wind; driver drawn with ``derive_seed(run_seed, vehicle_id)``), follows SUMO's
-lane changes, adds exposure, records events (docs/glossary.md, "Events"), advances the dynamics and puts
-the new lateral offsets into SUMO (:func:`~crosswind_traci.coupling.offset.apply_lateral_offset`).
+Each :meth:`CrosswindCoupling.step` reads the vehicles on the edges of the carriageways that have a zone
+(never every vehicle of the network), opens a physics state for those that entered a zone (trimmed to the
+local mean wind; driver drawn with ``derive_seed(run_seed, vehicle_id)``), keeps simulating those that left
+one until their deviation has decayed (:mod:`~crosswind_traci.coupling.handback`: no snap at a zone's end),
+follows SUMO's lane changes, adds exposure, records events (docs/glossary.md, "Events";
+:mod:`~crosswind_traci.coupling.step_events`), advances the dynamics, takes out the vehicles with an
+incident and puts the new lateral offsets into SUMO
+(:func:`~crosswind_traci.coupling.offset.apply_lateral_offset`).
+
+**Incidents.** A vehicle whose physics reports a lift-off or a sideslip, or whose outline reaches the road's
+edge (a road departure), is recorded, leaves the physics and is removed from SUMO (``vehicle.remove``):
+the traffic consequences of an accident (a blocked lane, its clearance, the operator's closure) are not
+modelled, and SUMO's own default for a collision (``--collision.action teleport``) is likewise to take
+the vehicles off the road; a wreck left standing would block its lane for the rest of the run and one
+driving on would collect exposure and events the glossary excludes. ``incidents`` counts them by type.
 
 **One-step lag.** ``step()`` called after the simulation step that ends at time t reads SUMO's state at t
 (positions, speeds, headings), advances the dynamics from t to t + dt with them, and sets the offsets for
@@ -35,8 +45,6 @@ from __future__ import annotations
 
 import itertools
 import time
-from dataclasses import dataclass
-from dataclasses import field as dataclass_field
 from typing import NamedTuple
 
 import numpy as np
@@ -44,58 +52,27 @@ import numpy as np
 from ..errors import ConfigError
 from ..physics import Fleet
 from ._traci_calls import _Calls
-from .conflicts import (adjacent_lane_index, closing_speed_mps, lane_ranges, lateral_gap_m, lateral_ttc_s,
-                        overlaps_longitudinally)
-from .events import (LIFT_OFF_LTR, LIFT_OFF_WARNING_LTR, EventTracker, beyond_marking_codes, marking_excursions_m,
-                     outline_half_width_m)
+from .events import INCIDENT_TYPES, EventTracker
 from .exposure import ExposureTable
+from .handback import handback_due, off_carriageway_rows, settled_now
 from .labels import FeatureLabels
 from .local_mean import LocalMeanTables
 from .offset import (MODES, apply_lateral_offset, interactive_lane_change_mode, network_is_lefthand,
                      posLat_sign, relative_wind_angle_deg)
+from .outline import DEFAULT_MEDIAN_SIDE_WIDTH_M, DEFAULT_SHOULDER_WIDTH_M
 from .slots import SlotArrays
-from .vehicles import Drivers, VehicleTypes
+from .step_events import StepEvents
+from .step_timings import StepTimings
+from .vehicles import WIND_HEIGHT_FRACTION, Drivers, VehicleTypes
 from .zones import ZoneEdges, ZoneMap
 
-#: height at which the wind is sampled for a vehicle, as a fraction of its height: the side-force centre
-#: of a bluff body lies near mid-height (assumption; the physics core carries the load to the c.g.)
-WIND_HEIGHT_FRACTION = 0.5
-
-@dataclass
-class StepTimings:
-    """CPU time of the coupling's steps: in all, in the physics (wind sampling + Fleet.advance), and by part
-    (``parts``: traci_read, leave, enter, bookkeeping, exposure, events, wind, physics_core, traci_write;
-    what ``benchmarks/bench_coupling.py`` reports per zone vehicle-step)."""
-
-    calls: int = 0
-    zone_vehicle_steps: int = 0
-    seconds: float = 0.0
-    physics_seconds: float = 0.0
-    parts: dict = dataclass_field(default_factory=dict)
-    _last: float = 0.0
-
-    def start(self) -> float:
-        """Start timing a step; returns the CPU clock [s]."""
-        self._last = time.process_time()
-        return self._last
-
-    def lap(self, part: str) -> None:
-        """Add the CPU time since the last start or lap to ``parts[part]``.
-
-        Parameters
-        ----------
-        part : str
-            The part of the step that just ended.
-        """
-        now = time.process_time()
-        self.parts[part] = self.parts.get(part, 0.0) + (now - self._last)
-        self._last = now
+__all__ = ["CrosswindCoupling", "StepTimings", "WIND_HEIGHT_FRACTION"]
 
 
 class _Polled(NamedTuple):
-    """The vehicles on the zone edges at one step, one row each: ids, edge codes, lane indices, lane
-    positions [m], chainages [m], carriageways, zones (-1: on a zone edge but outside every zone), and the
-    rows inside a zone."""
+    """The vehicles on the polled edges at one step, one row each: ids, edge codes, lane indices, lane
+    positions [m], chainages [m], carriageways, zones (-1: outside every zone), and the rows inside a
+    zone."""
 
     ids: list
     edge: np.ndarray
@@ -105,6 +82,25 @@ class _Polled(NamedTuple):
     cw: np.ndarray
     zone: np.ndarray
     inside: np.ndarray
+
+
+class _Rows(NamedTuple):
+    """The simulated vehicles of one step, one row each: ids; edge codes (-1: off the carriageways), lane
+    indices, chainages [m], carriageways, zones (-1 for those outside every zone), whether it is outside
+    every zone (decaying after its exit), whether it is off the carriageways, its lane's width [m] and its
+    edge's lane count; the first ``n_in`` rows are the vehicles in a zone."""
+
+    ids: list
+    edge: np.ndarray
+    lane: np.ndarray
+    chainage_m: np.ndarray
+    cw: np.ndarray
+    zone: np.ndarray
+    outside: np.ndarray
+    off_road: np.ndarray
+    lane_width_m: np.ndarray
+    lane_count: np.ndarray
+    n_in: int
 
 
 class CrosswindCoupling:
@@ -151,20 +147,35 @@ class CrosswindCoupling:
         The population drivers are drawn from (default: ``DriverPopulation()``).
     friction_scale : float
         Road friction on the tires' peak friction (1 = dry), passed to ``Fleet.add``.
+    shoulder_width_m, median_width_m : float
+        Paved widths beyond the outer lane (the hard shoulder) and beyond the median-side lane [m]: an
+        outline that reaches their edge is a road departure
+        (:func:`~crosswind_traci.coupling.outline.room_beyond_markings_m`).
+
+    Attributes
+    ----------
+    incidents : dict
+        Incidents by type (:data:`~crosswind_traci.coupling.events.INCIDENT_TYPES`), counted or not.
+    removed_vehicles : list of str
+        The vehicles taken out of SUMO after an incident.
+    handbacks : dict
+        Vehicles handed back to SUMO after a zone exit: ``decayed`` (the conditions of
+        :mod:`~crosswind_traci.coupling.handback`), ``forced`` (after ``MAX_TRAIL_S``).
     """
 
     def __init__(self, traci_module, carriageways, wind, zones, *, fleet=None, mode: str = "fast",
                  run_seed: int = 0, lefthand: bool | None = None, count_from_s: float = 0.0,
                  near_miss_gap_m: float = 0.6, features=None, anemometer=None, driver_factory=None,
                  run_id: str = "run", vtype_classes: dict | None = None, driver_population=None,
-                 friction_scale: float = 1.0):
+                 friction_scale: float = 1.0, shoulder_width_m: float = DEFAULT_SHOULDER_WIDTH_M,
+                 median_width_m: float = DEFAULT_MEDIAN_SIDE_WIDTH_M):
         if mode not in MODES:
             raise ValueError(f"mode = {mode!r} is not valid; allowed: {', '.join(MODES)}")
         self.traci = traci_module
         self._calls = _Calls(traci_module)
         site = carriageways if hasattr(carriageways, "carriageways") else None
         cws = site.carriageways if site is not None else tuple(carriageways)
-        self.zone_map = ZoneMap(cws, zones)
+        self.zone_map = ZoneMap(cws, zones, whole_carriageways=True)
         self.wind = wind
         self.mode = mode
         self.run_seed = int(run_seed)
@@ -181,6 +192,9 @@ class CrosswindCoupling:
         #: SUMO's own lane changes of vehicles in zones, and lane re-assignments after a wind crossing
         self.lane_changes = {"sumo": 0, "wind_crossings": 0, "sumo_manoeuvre_steps": 0}
         self.untrimmed_entries = 0  # vehicles whose trim had no steady state (entered from calm instead)
+        self.incidents = {k: 0 for k in INCIDENT_TYPES}
+        self.removed_vehicles: list[str] = []
+        self.handbacks = {"decayed": 0, "forced": 0}
         self.vtype_classes = dict(vtype_classes or {})
         self.fleet = Fleet() if fleet is None else fleet
         self._prepare_classes()
@@ -199,6 +213,7 @@ class CrosswindCoupling:
         self._exposure = ExposureTable(len(self.zone_map.zones), len(self._labels.names))
         self.timings = StepTimings()
         self.offset_log: list[tuple[float, str, float]] | None = None
+        self._step_events = StepEvents(self, shoulder_width_m, median_width_m)
 
     # ------------------------------------------------------------------ helpers
     def _prepare_classes(self):
@@ -218,7 +233,7 @@ class CrosswindCoupling:
 
     @property
     def active_vehicle_ids(self) -> list[str]:
-        """The vehicles in a zone now."""
+        """The vehicles simulated now: in a zone, or decaying after their zone exit."""
         return list(self._slot_of)
 
     def overhead_us_per_zone_vehicle_step(self) -> float:
@@ -232,35 +247,48 @@ class CrosswindCoupling:
         t0 = clock.start()
         t_s = float(self.traci.simulation.getTime())
         polled = self._poll_zone_edges()
-        inz = polled.inside
-        vids = polled.ids if inz.size == len(polled.ids) else [polled.ids[i] for i in inz.tolist()]
         clock.lap("traci_read")
-        self._leave_gone(vids, polled.ids, t_s)
+        rows = self._rows(polled, t_s)
         clock.lap("leave")
-        n = len(vids)
+        n = len(rows.ids)
         if n == 0:
             self._tick(t0, 0)
             return
+        vids = rows.ids
         speed, heading = self._motion(vids)
         clock.lap("traci_read")
-        self._enter_new(vids, polled, speed, heading, t_s)
+        self._enter_new(rows, polled, speed, heading, t_s)
         clock.lap("enter")
         slots = np.array(list(map(self._slot_of.__getitem__, vids)), dtype=np.int64)
-        edge, lane, chain, cw = polled.edge[inz], polled.lane[inz], polled.chainage_m[inz], polled.cw[inz]
-        dist = self._update_slots(slots, edge, lane, chain, cw, polled.zone[inz], speed)
+        dist, passages = self._update_slots(slots, rows, speed, t_s)
         clock.lap("bookkeeping")
-        if t_s >= self.count_from_s:
-            self._expose(slots, dist, np.zeros(n, np.int64), t_s)
+        counted = t_s >= self.count_from_s
+        if counted:
+            self._expose(slots, dist, passages, t_s)
             clock.lap("exposure")
-            self._events(t_s, vids, slots, polled)
-            clock.lap("events")
-        self._advance(slots, cw, chain, speed, heading, t_s)
+        out = self._step_events.step(t_s, vids, slots, polled, record=counted)
+        keep = np.ones(n, dtype=bool)
+        for k, side, exc, beyond in out:  # road departures: the outline at the road's edge
+            self._take_out(vids[k], int(slots[k]), "road_departure", t_s, t_s, counted,
+                           {"peak_excursion_m": exc, "side": side, "beyond": beyond})
+            keep[k] = False
+        clock.lap("events")
+        self._advance(slots, rows, speed, heading, t_s)
+        for k, kind, onset, t_inc in self._step_events.physics_incidents(slots):
+            if keep[k]:
+                s = int(slots[k])
+                self._take_out(vids[k], s, kind, onset, t_inc, counted, self._step_events.incident_peaks(s, kind))
+                keep[k] = False
+        self._handback(t_s, vids, slots, rows.outside, keep)
+        if not keep.all():
+            idx = np.flatnonzero(keep)
+            vids, slots = [vids[i] for i in idx.tolist()], slots[idx]
         self._apply_offsets(t_s, vids, slots)
         clock.lap("traci_write")
         self._tick(t0, n)
 
     def _poll_zone_edges(self) -> _Polled:
-        """Step 1: the vehicles on the zone edges, the only scan (never every vehicle of the network).
+        """Step 1: the vehicles on the polled edges (those of the carriageways with a zone), the only scan.
 
         Per lane: the lane index comes with the list; SUMO lists an edge's vehicles lane by lane, so the
         order is the edge lists' (pinned by tests/coupling/test_coupling_hotpath.py)."""
@@ -279,63 +307,143 @@ class CrosswindCoupling:
             self.zone_map.locate_rows(cwi, chain, straddle, zone)
         return _Polled(ids, codes_a, lanes, pos, chain, cwi, zone, np.flatnonzero(zone >= 0))
 
-    def _leave_gone(self, vids, ids, t_s):
-        """Step 2: the vehicles that left their zone (or the network) since the last step."""
-        here = set(vids)
-        gone = [v for v in self._slot_of if v not in here]
-        if gone:
-            seen = set(ids)
-            for v in gone:
-                self._leave(v, t_s, still_in_sim=v in seen or self._exists(v))
+    def _rows(self, polled: _Polled, t_s: float) -> _Rows:
+        """Step 2: the simulated vehicles: those in a zone, then those still decaying after their exit (on a
+        polled edge, or off the carriageways); the vehicles gone from the simulation leave."""
+        inz = polled.inside
+        ze = self._ze
+        ids = polled.ids if inz.size == len(polled.ids) else [polled.ids[i] for i in inz.tolist()]
+        sel, off = inz, []
+        if self._slot_of:
+            here = set(ids)
+            outside = [v for v in self._slot_of if v not in here]
+            if outside:
+                row_of = {v: j for j, v in enumerate(polled.ids)}
+                trail = []
+                for v in outside:
+                    j = row_of.get(v)
+                    if j is not None:
+                        trail.append(j)
+                    elif self._exists(v):
+                        off.append(v)
+                    else:
+                        self._leave(v, t_s, still_in_sim=False)
+                if trail:
+                    sel = np.concatenate([inz, np.array(trail, dtype=np.int64)])
+                    ids = ids + [polled.ids[j] for j in trail]
+        edge, lane = polled.edge[sel], polled.lane[sel]
+        chain, cw, zone = polled.chainage_m[sel], polled.cw[sel], polled.zone[sel]
+        width, count = ze.lane_width_m[edge], ze.lane_count[edge]
+        if off:
+            s_off = np.array([self._slot_of[v] for v in off], dtype=np.int64)
+            o_lane, o_width, o_count = off_carriageway_rows(self.traci, off)
+            ids = ids + off
+            edge = np.concatenate([edge, np.full(len(off), -1, np.int64)])
+            lane = np.concatenate([lane, o_lane])
+            chain = np.concatenate([chain, self._s.chainage_m[s_off]])
+            cw = np.concatenate([cw, self._s.cw[s_off]])
+            zone = np.concatenate([zone, np.full(len(off), -1, np.int64)])
+            width, count = np.concatenate([width, o_width]), np.concatenate([count, o_count])
+        n_in = inz.size
+        outside = np.arange(len(ids)) >= n_in
+        return _Rows(ids, edge, lane, chain, cw, zone, outside, edge < 0, width, count, n_in)
 
     def _motion(self, vids):
-        """Step 3: SUMO's speed [m/s] and heading [deg] of the zone vehicles at t."""
+        """Step 3: SUMO's speed [m/s] and heading [deg] of the simulated vehicles at t."""
         c = self._calls
         return np.array(list(map(c.speed, vids)), dtype=float), np.array(list(map(c.angle, vids)), dtype=float)
 
-    def _enter_new(self, vids, polled: _Polled, speed, heading, t_s):
+    def _enter_new(self, rows: _Rows, polled: _Polled, speed, heading, t_s):
         """Step 4: a physics state for each vehicle that entered a zone."""
-        new = [k for k, v in enumerate(vids) if v not in self._slot_of]
+        new = [k for k in range(rows.n_in) if rows.ids[k] not in self._slot_of]
         if new:
             kk = np.asarray(new, dtype=np.int64)
-            rows = polled.inside[kk]
-            self._enter([vids[k] for k in new], rows, polled.chainage_m[rows], polled.cw[rows], polled.zone[rows],
-                        polled.edge[rows], polled.lane[rows], speed[kk], heading[kk], t_s)
+            self._enter([rows.ids[k] for k in new], rows.chainage_m[kk], rows.cw[kk], rows.zone[kk], rows.edge[kk],
+                        rows.lane[kk], speed[kk], heading[kk], t_s)
 
-    def _update_slots(self, slots, edge, lane, chain, cw, zone, speed) -> np.ndarray:
+    def _update_slots(self, slots, rows: _Rows, speed, t_s):
         """Step 5: lane changes since the last step (re-referenced, see :meth:`_lane_changed`), then the slots'
-        edge, lane, chainage, zone and speed; returns the distance travelled since the last step [m] (0
-        across a carriageway change, a backwards step or a jump of more than 1 km)."""
-        changed = np.flatnonzero((self._s.edge[slots] == edge) & (self._s.lane[slots] != lane))
+        edge, lane, chainage, zone, lane width and speed; zone exits and re-entries. Returns the distance
+        travelled since the last step [m] (0 across a carriageway change, a backwards step or a jump of more
+        than 1 km; speed x step off the carriageways) and the passages to count (1 at a re-entry)."""
+        s = self._s
+        edge, lane, chain, cw = rows.edge, rows.lane, rows.chainage_m, rows.cw
+        changed = np.flatnonzero((s.edge[slots] == edge) & (s.lane[slots] != lane))
         for k in changed.tolist():
             self._lane_changed(int(slots[k]), int(lane[k]))
-        dist = np.where(cw == self._s.cw[slots], chain - self._s.chainage_m[slots], 0.0)
+        dist = np.where(cw == s.cw[slots], chain - s.chainage_m[slots], 0.0)
         dist[(dist < 0.0) | (dist > 1e3)] = 0.0
-        self._s.edge[slots] = edge
-        self._s.lane[slots] = lane
-        self._s.chainage_m[slots] = chain
-        self._s.zone[slots] = zone
-        self._s.speed_mps[slots] = speed
-        return dist
+        if rows.off_road.any():
+            dist[rows.off_road] = speed[rows.off_road] * self.dt_s
+        inside = ~rows.outside
+        left_before = np.isfinite(s.left_zone_s[slots])
+        passages = (inside & left_before).astype(np.int64)    # back in a zone while decaying
+        s.left_zone_s[slots[inside]] = np.nan
+        s.left_zone_s[slots[rows.outside & ~left_before]] = t_s  # left its zone now
+        s.settled_s[slots[inside]] = 0.0
+        s.edge[slots] = edge
+        s.lane[slots] = lane
+        s.chainage_m[slots] = chain
+        s.zone[slots[inside]] = rows.zone[inside]
+        s.speed_mps[slots] = speed
+        s.lane_width_m[slots] = rows.lane_width_m
+        s.lane_count[slots] = rows.lane_count
+        return dist, passages
 
-    def _advance(self, slots, cw, chain, speed, heading, t_s):
-        """Step 7: the dynamics from t to t + dt, with the wind at each vehicle's body points."""
+    def _advance(self, slots, rows: _Rows, speed, heading, t_s):
+        """Step 7: the dynamics from t to t + dt, with the wind at each vehicle's body points (calm off the
+        carriageways, where the model has no wind)."""
         clock = self.timings
         tp = time.process_time()
         points = self._s.points[slots]     # (n, P) behind the bumper (cached at entry)
         height = self._s.height_m[slots] * WIND_HEIGHT_FRACTION
         # sample only each class's own points (a car has 4 of the coach's 12); the other columns stay NaN
         # for the Fleet, which skips them
-        wind_speed = self.wind.body_point_speeds_mps(cw, chain, points, t_s, height)
-        wind_dir = self.wind.direction_deg(cw, chain, t_s)
+        wind_speed = self.wind.body_point_speeds_mps(rows.cw, rows.chainage_m, points, t_s, height)
+        if rows.off_road.any():
+            w = wind_speed[rows.off_road]
+            wind_speed[rows.off_road] = np.where(np.isnan(w), np.nan, 0.0)
+        wind_dir = self.wind.direction_deg(rows.cw, rows.chainage_m, t_s)
         angle = np.deg2rad(relative_wind_angle_deg(wind_dir, heading))
         clock.lap("wind")
         self.fleet.advance(slots, self.dt_s, speed, wind_speed, angle)
         clock.lap("physics_core")
         clock.physics_seconds += time.process_time() - tp
 
+    def _take_out(self, vid: str, s: int, kind: str, onset_s: float, t_s: float, counted: bool, peaks: dict):
+        """An incident: its row (if counted), the vehicle out of the physics and out of SUMO."""
+        self.incidents[kind] += 1
+        if counted:
+            self.events.record_incident(vid, kind, onset_s, t_s, self._step_events.describe(vid, s, onset_s), peaks)
+        else:
+            self.events.close_vehicle(vid, t_s)
+        self._slot_of.pop(vid)
+        self._vid_of.pop(s, None)
+        self.fleet.remove(np.array([s], dtype=np.int64))
+        try:
+            self.traci.vehicle.remove(vid)
+            self.removed_vehicles.append(vid)
+        except self._calls.TraCIException:  # arrived in the same step
+            pass
+
+    def _handback(self, t_s, vids, slots, outside, keep):
+        """Step 8: the vehicles outside their zone whose deviation has decayed go back to SUMO
+        (:mod:`~crosswind_traci.coupling.handback`)."""
+        rows = np.flatnonzero(outside & keep)
+        if rows.size == 0:
+            return
+        s = self._s
+        ss = slots[rows]
+        ok = settled_now(self.fleet.lateral_offset_m[ss], s.offset_m[ss], self.fleet.yaw_rate_radps[ss], self.dt_s)
+        s.settled_s[ss] = np.where(ok, s.settled_s[ss] + self.dt_s, 0.0)
+        done, forced = handback_due(s.settled_s[ss], s.left_zone_s[ss], t_s)
+        for k in np.flatnonzero(done | forced).tolist():
+            self.handbacks["forced" if forced[k] else "decayed"] += 1
+            self._leave(vids[rows[k]], t_s, still_in_sim=True)
+            keep[rows[k]] = False
+
     def _apply_offsets(self, t_s, vids, slots):
-        """Step 8: the Fleet's new offsets (for t + dt) into the book-keeping and into SUMO."""
+        """Step 9: the Fleet's new offsets (for t + dt) into the book-keeping and into SUMO."""
         off = np.asarray(self.fleet.lateral_offset_m[slots], dtype=float)
         self._s.prev_offset_m[slots] = self._s.offset_m[slots]
         self._s.offset_m[slots] = off
@@ -369,11 +477,11 @@ class CrosswindCoupling:
             return False
 
     # ------------------------------------------------------------------ enter / leave / lane change
-    def _enter(self, vids, rows, chain, cwi, zone, edge_codes, lanes, speed, heading, t_s):
+    def _enter(self, vids, chain, cwi, zone, edge_codes, lanes, speed, heading, t_s):
         veh = self.traci.vehicle
         info = [self._vtypes.lookup(veh.getTypeID(v)) for v in vids]
-        classes = [self._vtypes.class_names[i[0]] for i in info]
-        height = np.array([i[3] for i in info]) * WIND_HEIGHT_FRACTION
+        classes = [self._vtypes.class_names[i.code] for i in info]
+        height = np.array([i.height_m for i in info]) * WIND_HEIGHT_FRACTION
         mean = np.asarray(self.wind.local_mean_at_mps(cwi, chain, height, t_s), dtype=float)
         wdir = np.asarray(self.wind.direction_deg(cwi, chain, t_s), dtype=float)
         trim_angle = np.deg2rad(relative_wind_angle_deg(wdir, heading))
@@ -394,26 +502,28 @@ class CrosswindCoupling:
             slots = np.array(out, dtype=np.int64)
         self._s.grow(int(slots.max()) + 1)
         off = np.asarray(self.fleet.lateral_offset_m[slots], dtype=float)
-        self._s.cw[slots] = cwi
-        self._s.edge[slots] = edge_codes
-        self._s.lane[slots] = lanes
-        self._s.zone[slots] = zone
-        self._s.cls[slots] = [i[0] for i in info]
-        self._s.chainage_m[slots] = chain
-        self._s.offset_m[slots] = off
-        self._s.prev_offset_m[slots] = off
-        self._s.length_m[slots] = [i[1] for i in info]
-        self._s.width_m[slots] = [i[2] for i in info]
-        self._s.height_m[slots] = [i[3] for i in info]
-        self._s.speed_mps[slots] = speed
-        self._s.lc_mode[slots] = -1
-        self._s.set_points(slots, np.asarray(self.fleet.body_sample_points_m(slots), dtype=float))
-        for v, s in zip(vids, slots.tolist()):
-            self._slot_of[v] = s
-            self._vid_of[s] = v
+        s = self._s
+        s.cw[slots], s.edge[slots], s.lane[slots], s.zone[slots] = cwi, edge_codes, lanes, zone
+        s.cls[slots] = [i.code for i in info]
+        s.chainage_m[slots] = chain
+        s.offset_m[slots] = off
+        s.prev_offset_m[slots] = off
+        s.length_m[slots] = [i.length_m for i in info]
+        s.width_m[slots] = [i.width_m for i in info]
+        s.height_m[slots] = [i.height_m for i in info]
+        s.cg_m[slots] = [i.cg_from_front_m for i in info]
+        s.speed_mps[slots] = speed
+        s.lc_mode[slots] = -1
+        s.entry_time_s[slots] = t_s
+        s.left_zone_s[slots] = np.nan
+        s.settled_s[slots] = 0.0
+        s.set_points(slots, np.asarray(self.fleet.body_sample_points_m(slots), dtype=float))
+        for v, k in zip(vids, slots.tolist()):
+            self._slot_of[v] = k
+            self._vid_of[k] = v
             if self.mode == "interactive":
                 mode = int(veh.getLaneChangeMode(v))
-                self._s.lc_mode[s] = mode
+                s.lc_mode[k] = mode
                 veh.setLaneChangeMode(v, interactive_lane_change_mode(mode))
         if t_s >= self.count_from_s:
             # one passage per entry, and the distance from the zone's start to the first position seen
@@ -428,10 +538,12 @@ class CrosswindCoupling:
         return self.fleet.add(classes, speed, chain, drivers, trim_speed, trim_angle)
 
     def _leave(self, vid: str, t_s: float, still_in_sim: bool):
+        """The vehicle leaves the physics: gone from the simulation, or handed back to SUMO's placement."""
         s = self._slot_of.pop(vid)
         self._vid_of.pop(s, None)
-        if t_s >= self.count_from_s:
-            # the distance from the last position seen to the zone's end (at most one step's travel)
+        if t_s >= self.count_from_s and not np.isfinite(self._s.left_zone_s[s]):
+            # gone inside its zone: the distance from the last position seen to the zone's end (at most one
+            # step's travel)
             z1 = self._zone_end[self._s.zone[s]]
             d1 = min(max(z1 - self._s.chainage_m[s], 0.0), self._s.speed_mps[s] * self.dt_s)
             self._expose(np.array([s]), np.array([d1]), np.zeros(1, np.int64), t_s)
@@ -439,7 +551,7 @@ class CrosswindCoupling:
         self.fleet.remove(np.array([s], dtype=np.int64))
         if still_in_sim:
             try:
-                # back to SUMO's own lateral placement (the lane centre) outside the zone
+                # back to SUMO's own lateral placement (the lane centre): within HANDBACK_OFFSET_M of it
                 apply_lateral_offset(self.traci, [vid], [0.0], "fast")
                 if self._s.lc_mode[s] >= 0:
                     self.traci.vehicle.setLaneChangeMode(vid, int(self._s.lc_mode[s]))
@@ -448,7 +560,7 @@ class CrosswindCoupling:
 
     def _lane_changed(self, s: int, new_lane: int):
         """SUMO moved the vehicle in slot ``s`` to another lane of the same edge."""
-        lane_w = float(self._ze.lane_width_m[self._s.edge[s]])
+        lane_w = float(self._s.lane_width_m[s])
         lanes_left = (new_lane - int(self._s.lane[s])) * (-1 if self.lefthand else 1)
         off = float(self._s.offset_m[s])
         # did the model's own offset carry the centre of gravity across the marking?
@@ -474,99 +586,6 @@ class CrosswindCoupling:
         """The exposure table's rows: vehicle-km and passages by class, zone, direction, feature kind and wind
         bins (:meth:`ExposureTable.rows`)."""
         return self._exposure.rows(self._vtypes.class_names, self.zone_map.zones, self._labels.names)
-
-    # ------------------------------------------------------------------ events
-    def _events(self, t_s, vids, slots, polled: _Polled):
-        """Step 6: the events at time t (SUMO's positions and the offsets now in SUMO)."""
-        fleet = self.fleet
-        y = self._s.offset_m[slots]
-        yaw = np.asarray(fleet.yaw_angle_rad[slots], dtype=float)
-        edge = self._s.edge[slots]
-        half_width = outline_half_width_m(self._s.length_m[slots], self._s.width_m[slots], yaw)
-        exc_l, exc_r = marking_excursions_m(y, half_width, self._ze.lane_width_m[edge])
-        ltr = np.asarray(fleet.load_transfer_ratio[slots], dtype=float)
-        slip = np.asarray(fleet.sideslip[slots], dtype=bool)
-        warn = ltr >= LIFT_OFF_WARNING_LTR
-        flagged = (exc_l > 0) | (exc_r > 0) | warn | slip
-        if not flagged.any() and self.events.open_count() == 0:
-            return
-        anem_cache = []
-        local_gust = self.wind.local_gust_at_mps
-
-        def info(k: int) -> dict:
-            """The description of vehicle row k's event (only for events that open now)."""
-            s = int(slots[k])
-            cw, ch = int(self._s.cw[s]), float(self._s.chainage_m[s])
-            hh = float(self._s.height_m[s]) * WIND_HEIGHT_FRACTION
-            if not anem_cache:
-                anem_cache.append(float(self.anemometer(t_s)) if self.anemometer is not None else float("nan"))
-            zone = self.zone_map.zones[self._s.zone[s]]
-            return dict(vehicle_id=vids[k], vehicle_class=self._vtypes.class_names[self._s.cls[s]],
-                        direction=zone.carriageway, zone=zone.name,
-                        feature_kind=self._labels.names[int(self._labels.codes([cw], [ch])[0])], chainage_m=ch,
-                        local_mean_mps=float(self._means.at(self._s.cw[[s]], self._s.cls[[s]], self._s.chainage_m[[s]], t_s)[0]),
-                        local_gust_mps=float(local_gust(np.array([cw]), np.array([ch]), np.array([hh]), t_s)[0]),
-                        anemometer_mean_mps=anem_cache[0])
-
-        bl, br = beyond_marking_codes(self._s.lane[slots], self._ze.lane_count[edge], self.lefthand)
-        ev = self.events
-        now = ev.update_protrusions(t_s, exc_l, exc_r, bl, br, vids, info)
-        ev.update_flags(t_s, "lift_off", ltr >= LIFT_OFF_LTR, ltr, vids, info, "peak_ltr")
-        ev.update_flags(t_s, "lift_off_warning", warn, ltr, vids, info, "peak_ltr")
-        ev.update_flags(t_s, "sideslip", slip, ltr, vids, info, "peak_ltr")
-        ev.update_conflicts(t_s, self._conflict_pairs(now, bl, br, slots, half_width, exc_l, exc_r, polled), vids,
-                            info)
-
-    def _conflict_pairs(self, now, bl, br, slots, half_width, exc_l, exc_r, polled: _Polled):
-        """(row, side, other, lateral gap, lateral TTC, excursion) for each protrusion into an adjacent lane
-        with a vehicle there that overlaps it longitudinally (``half_width``: each row's outline half-extent,
-        :func:`outline_half_width_m` of its yaw)."""
-        pairs = []
-        into_lane = [(k, side) for k, side in now if (bl[k] if side == "left" else br[k]) == 0]
-        if not into_lane:
-            return pairs
-        veh = self.traci.vehicle
-        rows = np.array([k for k, _ in into_lane], dtype=np.int64)
-        adj = adjacent_lane_index(self._s.lane[slots[rows]], np.array([side == "left" for _, side in into_lane]),
-                                  self.lefthand).astype(np.int64)
-        order, lo, hi = lane_ranges(polled.edge, polled.lane, self._s.edge[slots[rows]], adj)
-        # row of each slot in this step (zone vehicles' outline half-extents are in half_width)
-        row_of = np.full(self._s.capacity, -1, dtype=np.int64)
-        row_of[slots] = np.arange(slots.size)
-        for (k, side), a, b in zip(into_lane, lo, hi):
-            if a == b:
-                continue
-            s = int(slots[k])
-            e = self._s.edge[s]
-            ego_pos = self._s.chainage_m[s] - self._ze.start_chainage_m[e]
-            length = self._s.length_m[s]
-            h_e = float(half_width[k])
-            v_e = (self._s.offset_m[s] - self._s.prev_offset_m[s]) / self.dt_s
-            d = float(self._ze.lane_width_m[e])
-            left = side == "left"
-            for j in order[a:b].tolist():
-                other = polled.ids[j]
-                so = self._slot_of.get(other)
-                if so is not None:
-                    o_len, o_wid = float(self._s.length_m[so]), float(self._s.width_m[so])
-                else:
-                    _, o_len, o_wid, _ = self._vtypes.lookup(veh.getTypeID(other))
-                if not overlaps_longitudinally(ego_pos, length, float(polled.pos_m[j]), o_len):
-                    continue
-                if so is not None:
-                    y_o = float(self._s.offset_m[so])
-                    v_o = (y_o - float(self._s.prev_offset_m[so])) / self.dt_s
-                    ko = int(row_of[so])
-                    h_o = float(half_width[ko]) if ko >= 0 else float(
-                        outline_half_width_m(o_len, o_wid, float(self.fleet.yaw_angle_rad[so])))
-                else:
-                    y_o = self._sign * float(veh.getLateralLanePosition(other))
-                    v_o = 0.0
-                    h_o = float(outline_half_width_m(o_len, o_wid, 0.0))
-                gap = lateral_gap_m(left, d, float(self._s.offset_m[s]), h_e, y_o, h_o)
-                exc = float(exc_l[k]) if left else float(exc_r[k])
-                pairs.append((k, side, other, float(gap), lateral_ttc_s(gap, closing_speed_mps(left, v_e, v_o)), exc))
-        return pairs
 
     # ------------------------------------------------------------------ end
     def finish(self) -> None:

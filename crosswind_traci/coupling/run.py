@@ -250,6 +250,7 @@ def run_scenario(path_or_config, out_dir, *, end_s: float | None = None, seed: i
         loop.counts["diverted_removed"] = sum(1 for d in (loop.policy.diverted.values() if loop.policy else ())
                                               if d["where"] == "insertion")
         loop.counts["pending_insertions_at_end"] = len(traci.simulation.getPendingVehicles())
+        loop.counts["incident_removed"] = len(loop.coupling.removed_vehicles) if loop.coupling else 0
         info["complete"] = True
     except Exception as exc:  # any error mid-run, SUMO's (TraCIException, FatalTraCIError) or ours: the
         sumo_error = exc      # partial outputs are written before it is reported
@@ -384,6 +385,7 @@ def _record_run(info: dict, scenario: Scenario, loop: _Loop, wind, timings: dict
                             "steps": coupling.timings.calls,
                             "overhead_us_per_zone_vehicle_step": coupling.overhead_us_per_zone_vehicle_step(),
                             "untrimmed_entries": coupling.untrimmed_entries,
+                            "incidents": dict(coupling.incidents), "handbacks": dict(coupling.handbacks),
                             "lane_changes_in_zones": dict(coupling.lane_changes),
                             "step_parts_s": dict(coupling.timings.parts)}
         info["wind"] = wind.describe()

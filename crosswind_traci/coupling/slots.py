@@ -9,12 +9,17 @@ from __future__ import annotations
 
 import numpy as np
 
-#: per-slot arrays and their types: carriageway, edge code, lane index, zone, class code, chainage [m],
-#: lateral offset now and one step before [m], vType length, width, height [m], speed [m/s], and the user's
-#: laneChangeMode (-1: not changed)
+#: per-slot arrays and their types: carriageway, edge code (-1: off the carriageways), lane index, zone (the
+#: zone the vehicle is in, or the last one it left), class code, chainage [m], lateral offset now and one
+#: step before [m], vType length, width, height and the c.g.'s distance behind the front bumper [m], speed
+#: [m/s], the user's laneChangeMode (-1: not changed), the lane's width [m] and its edge's lane count, the
+#: simulation time of the Fleet's time 0 [s], the time the vehicle left its zone (NaN: in a zone) [s] and
+#: how long it has met the hand-back conditions [s] (:mod:`~crosswind_traci.coupling.handback`)
 SLOT_FIELDS = {"cw": np.int64, "edge": np.int64, "lane": np.int64, "zone": np.int64, "cls": np.int64,
                "chainage_m": float, "offset_m": float, "prev_offset_m": float, "length_m": float,
-               "width_m": float, "height_m": float, "speed_mps": float, "lc_mode": np.int64}
+               "width_m": float, "height_m": float, "cg_m": float, "speed_mps": float, "lc_mode": np.int64,
+               "lane_width_m": float, "lane_count": np.int64, "entry_time_s": float, "left_zone_s": float,
+               "settled_s": float}
 
 
 class SlotArrays:

@@ -1,23 +1,64 @@
 """What the coupling knows of a vehicle when it enters a gust zone: its vType's class and size, its driver.
 
 - :class:`VehicleTypes`: a SUMO vType's crosswind class (its ``crosswind.class`` parameter,
-  :data:`CLASS_PARAM`) and its length, width and height, read from SUMO once per vType; the run's classes
-  get integer codes in the order they first appear.
+  :data:`CLASS_PARAM`), its length, width and height, read from SUMO once per vType, and the c.g.'s distance
+  behind the front bumper (the class's, as a share of the length); the run's classes get integer codes in
+  the order they first appear.
 - :class:`Drivers`: each vehicle's driver, drawn from the driver population with the seed
   ``derive_seed(run_seed, vehicle_id)`` (docs/glossary.md, "Randomness": never from the order of events).
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from ..errors import ConfigError
+from ..physics.classes import load_vehicle_class
 from ..physics.driver import DriverPopulation
 from ..seeds import derive_seed
 from .local_mean import MAX_CLASSES
 
+#: height at which the wind is sampled for a vehicle, as a fraction of its height: the side-force centre
+#: of a bluff body lies near mid-height (assumption; the physics core carries the load to the c.g.)
+WIND_HEIGHT_FRACTION = 0.5
+
 #: the vType parameter naming the crosswind vehicle class (one source of truth for the demand files, the
 #: scenario check and the coupling)
 CLASS_PARAM = "crosswind.class"
+
+
+class VTypeInfo(NamedTuple):
+    """What the coupling knows of a vType: its class code and its body's size [m]."""
+
+    #: the crosswind class's code (index into ``VehicleTypes.class_names``)
+    code: int
+    length_m: float
+    width_m: float
+    height_m: float
+    #: the c.g.'s distance behind the front bumper [m]: the class's share of its length x the vType's length
+    cg_from_front_m: float
+
+
+def cg_share_of_length(vehicle_class: str) -> float:
+    """Where a class's c.g. lies along its body: (front overhang + front axle to c.g.) / length [-].
+
+    Parameters
+    ----------
+    vehicle_class : str
+        A crosswind class.
+
+    Returns
+    -------
+    float
+        In (0, 1); 0.5 for a class the physics does not ship (``Fleet.add`` refuses it when the vehicle
+        enters, with the list of classes).
+    """
+    try:
+        vc = load_vehicle_class(vehicle_class)
+    except ConfigError:
+        return 0.5
+    return float((vc.front_overhang_m + vc.lf_m) / vc.length_m)
 
 
 class VehicleTypes:
@@ -45,10 +86,10 @@ class VehicleTypes:
         self.vtype_classes = dict(vtype_classes or {})
         self.class_names: list[str] = []
         self._on_new_class = on_new_class
-        self._cache: dict[str, tuple[int, float, float, float]] = {}
+        self._cache: dict[str, VTypeInfo] = {}
 
-    def lookup(self, type_id: str) -> tuple[int, float, float, float]:
-        """Class code, length, width and height of a vType.
+    def lookup(self, type_id: str) -> VTypeInfo:
+        """Class code, length, width, height and c.g. position of a vType.
 
         Parameters
         ----------
@@ -57,8 +98,8 @@ class VehicleTypes:
 
         Returns
         -------
-        tuple
-            (class code, length [m], width [m], height [m]).
+        VTypeInfo
+            (class code, length [m], width [m], height [m], c.g. behind the front bumper [m]).
 
         Raises
         ------
@@ -78,8 +119,9 @@ class VehicleTypes:
                 self.class_names.append(cls)
                 if self._on_new_class is not None:
                     self._on_new_class(float(vt.getHeight(type_id)))
-            info = (self.class_names.index(cls), float(vt.getLength(type_id)), float(vt.getWidth(type_id)),
-                    float(vt.getHeight(type_id)))
+            length = float(vt.getLength(type_id))
+            info = VTypeInfo(self.class_names.index(cls), length, float(vt.getWidth(type_id)),
+                             float(vt.getHeight(type_id)), cg_share_of_length(cls) * length)
             self._cache[type_id] = info
         return info
 

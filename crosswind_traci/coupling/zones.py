@@ -8,8 +8,10 @@ road into many short zones), and each zone gets a run-in upstream (the vehicle i
 mean wind at the zone's start, so the run-in only has to let the sampled driver phase settle).
 
 :class:`ZoneMap` lists, per SUMO edge (including junction-internal edges between consecutive edges of a
-carriageway), the carriageway and the chainage of the edge's start. The coupling asks SUMO only for the
-vehicles on these edges (their lanes' ``lane.getLastStepVehicleIDs``), never for every vehicle.
+carriageway), the carriageway and the chainage of the edge's start: the edges that touch a zone, or (for
+the coupling, which keeps simulating a vehicle that left a zone until its deviation has decayed) every edge
+of a carriageway that has a zone. The coupling asks SUMO only for the vehicles on these edges (their
+lanes' ``lane.getLastStepVehicleIDs``), never for every vehicle of the network.
 """
 from __future__ import annotations
 
@@ -114,9 +116,11 @@ class ZoneMap:
         ``gap_edges`` / ``gap_length_m`` (the junction-internal edge after each edge):
         :class:`crosswind_traci.network.site.Carriageway` fits.
     zones : sequence of GustZone
+    whole_carriageways : bool
+        List every edge of a carriageway that has a zone, not only the edges that touch one.
     """
 
-    def __init__(self, carriageways, zones):
+    def __init__(self, carriageways, zones, whole_carriageways: bool = False):
         self.carriageways = tuple(carriageways)
         self.cw_names = tuple(cw.name for cw in self.carriageways)
         self.zones = tuple(sorted(zones, key=lambda z: (z.carriageway, z.start_chainage_m)))
@@ -135,18 +139,35 @@ class ZoneMap:
         for ci, cw in enumerate(self.carriageways):
             gaps = tuple(getattr(cw, "gap_edges", ()) or ())
             gap_len = tuple(getattr(cw, "gap_length_m", ()) or ())
+            whole = whole_carriageways and self._zstart[ci].size > 0
             for k, edge in enumerate(cw.edges):
                 a = float(cw.edge_start_chainage_m[k])
                 b = a + float(cw.edge_length_m[k])
-                if self._overlaps(ci, a, b):
+                if whole or self._overlaps(ci, a, b):
                     self.edge_start[edge] = (ci, a)
                 if k < len(gaps) and gaps[k]:
                     glen = float(gap_len[k]) if k < len(gap_len) else 0.0
-                    if self._overlaps(ci, b, b + glen):
+                    if whole or self._overlaps(ci, b, b + glen):
                         self.edge_start[gaps[k]] = (ci, b)
         #: the edges the coupling polls each step
         self.edges = tuple(self.edge_start)
         self._search = self._search_tables()
+
+    def overlaps(self, ci: int, a: float, b: float) -> bool:
+        """Whether a stretch of a carriageway touches a zone.
+
+        Parameters
+        ----------
+        ci : int
+            Carriageway index.
+        a, b : float
+            The stretch's chainages [m].
+
+        Returns
+        -------
+        bool
+        """
+        return self._overlaps(ci, a, b)
 
     def _overlaps(self, ci: int, a: float, b: float) -> bool:
         s, e = self._zstart[ci], self._zend[ci]
@@ -250,8 +271,9 @@ class ZoneEdges:
     lane_edge, lane_index : ndarray of int64
         Edge code and lane index of each polled lane.
     zone : ndarray of int64
-        Zone of each edge that lies wholly (its longest lane, + 1 m) in one zone, else -2 (the edge
-        straddles a zone's end: its vehicles are located by chainage each step).
+        Zone of each edge that lies wholly (its longest lane, + 1 m) in one zone, -1 for an edge that
+        touches no zone, else -2 (the edge straddles a zone's end: its vehicles are located by chainage
+        each step).
     """
 
     edges: tuple
@@ -291,6 +313,8 @@ class ZoneEdges:
             ends = zone_map.locate(np.array([cw[code]] * 2), np.array([start[code], start[code] + length + 1.0]))
             if ends[0] >= 0 and ends[0] == ends[1]:
                 zone[code] = ends[0]
+            elif not zone_map.overlaps(int(cw[code]), start[code], start[code] + length + 1.0):
+                zone[code] = -1
         return cls(edges, start, cw, lane_width, lane_count, [lane for lane, _, _ in lanes],
                    np.array([code for _, code, _ in lanes], dtype=np.int64),
                    np.array([k for _, _, k in lanes], dtype=np.int64), zone)

@@ -64,7 +64,13 @@ class StubFleet:
         self.lateral_offset_m = np.zeros(cap)
         self.yaw_angle_rad = np.zeros(cap)
         self.load_transfer_ratio = np.zeros(cap)
-        self.sideslip = np.zeros(cap, bool)
+        self.yaw_rate_radps = np.zeros(cap)
+        # the physics' event quantities (fleet_readout): never a warning nor an incident in the stand-in
+        for name in ("peak_axle_ltr", "vehicle_ltr", "peak_vehicle_ltr", "friction_use", "lift_hold_s",
+                     "slide_hold_s"):
+            setattr(self, name, np.zeros(cap))
+        self.incident = np.zeros(cap, np.int8)
+        self.incident_time_s = np.full(cap, np.nan)
         self.used = np.zeros(cap, bool)
         self.added, self.removed, self.shifts, self.advances = [], [], [], 0
 
@@ -81,6 +87,7 @@ class StubFleet:
         self._gain[free] = [self.gain_by_class.get(c, self.gain) for c in class_names]
         self.lateral_offset_m[free] = 0.0  # the stub's trim: centred, whatever the mean wind
         self.yaw_angle_rad[free] = 0.0
+        self.yaw_rate_radps[free] = 0.0
         self.added.extend(zip(free.tolist(), list(class_names), list(driver)))
         return free
 
@@ -104,7 +111,9 @@ class StubFleet:
         y0 = self.lateral_offset_m[slots]
         y1 = y0 + (target - y0) * (1.0 - np.exp(-duration_s / self.tau))
         self.lateral_offset_m[slots] = y1
-        self.yaw_angle_rad[slots] = (y1 - y0) / duration_s / np.maximum(np.asarray(speed_mps), 1.0)
+        yaw = (y1 - y0) / duration_s / np.maximum(np.asarray(speed_mps), 1.0)
+        self.yaw_rate_radps[slots] = (yaw - self.yaw_angle_rad[slots]) / duration_s
+        self.yaw_angle_rad[slots] = yaw
 
 
 EXPRESSWAY = Path(__file__).resolve().parents[2] / "sumo_nets" / "expressway"

@@ -72,7 +72,8 @@ def test_kito_condition_equals_simulate_vehicle(track, tmp_path, mode):
         while libsumo.simulation.getMinExpectedNumber() > 0:
             libsumo.simulationStep()
             now = round(libsumo.simulation.getTime(), 1)
-            if "kito" in coupling.active_vehicle_ids:
+            # simulated in its zone and after it until its deviation has decayed, or until it arrives
+            if "kito" in coupling.active_vehicle_ids and "kito" in libsumo.vehicle.getIDList():
                 sumo_lat[now] = libsumo.vehicle.getLateralLanePosition("kito")
             if x0 is None and "kito" in libsumo.vehicle.getIDList():
                 chainage = float(site.carriageway("forward").edge_pos_to_chainage(
@@ -95,7 +96,9 @@ def test_kito_condition_equals_simulate_vehicle(track, tmp_path, mode):
     np.testing.assert_allclose(offsets, expected, atol=0.01)
     # SUMO shows them (left-hand track: posLat = -offset), one step later as documented
     lat = np.array([sumo_lat.get(round(t, 1), np.nan) for t in times[:-1]])
-    np.testing.assert_allclose(lat, -offsets[:-1], atol=1e-9)
+    shown = np.isfinite(lat)
+    assert shown.sum() > 100
+    np.testing.assert_allclose(lat[shown], -offsets[:-1][shown], atol=1e-9)
     if mode == "interactive":
         pos_lat = {round(float(ts.get("time")), 1): float(v.get("posLat"))
                    for ts in ET.parse(fcd).getroot().iter("timestep") for v in ts.iter("vehicle")
@@ -103,5 +106,5 @@ def test_kito_condition_equals_simulate_vehicle(track, tmp_path, mode):
         # SUMO writes the FCD row of step t after the TraCI commands that follow step t (measured, SUMO
         # 1.28): its posLat at t is the offset set then, i.e. the model's offset for t + dt
         fcd_lat = np.array([pos_lat.get(round(t - 0.1, 1), np.nan) for t in times])
-        assert np.isfinite(fcd_lat).all()
-        np.testing.assert_allclose(fcd_lat, -offsets, atol=0.005 + 1e-9)  # FCD writes 2 decimals
+        assert np.isfinite(fcd_lat[:-1]).all()  # the last: the car arrived at the network's end
+        np.testing.assert_allclose(fcd_lat[:-1], -offsets[:-1], atol=0.005 + 1e-9)  # FCD writes 2 decimals

@@ -11,7 +11,7 @@ from crosswind_traci.coupling.plugin import CrosswindCoupling
 from crosswind_traci.coupling.windsource import CallableWind
 from crosswind_traci.coupling.zones import GustZone, ZoneMap, zones_from_gust_profile
 from crosswind_traci.seeds import derive_seed
-from crosswind_traci.wind import pulse
+from crosswind_traci.wind import pulse, section
 from coupling_helpers import StubFleet, sumo_binary, write_routes
 
 CW = SimpleNamespace(name="EB", edges=("e",), edge_start_chainage_m=(0.0,), edge_length_m=(2000.0,),
@@ -72,8 +72,9 @@ def test_zones_from_gust_profile_with_hysteresis_and_run_in():
 def test_plugin_offsets_reach_sumo_with_one_step_lag(straight_nets, tmp_path, backend):
     routes = write_routes(tmp_path / "r.rou.xml", [dict(id="v0", depart=0, departLane=1, departSpeed=25),
                                                    dict(id="v1", depart=5, departLane=0, departSpeed=25)])
-    # wind from the north: an eastbound vehicle sees it from its left (90 deg) and is pushed right
-    wind = CallableWind(pulse(15.0, 0.0, 1000.0), direction_deg=0.0)
+    # wind from the north over the zone only: an eastbound vehicle sees it from its left (90 deg) and is
+    # pushed right; after the zone it returns to its lane centre in calm and is handed back to SUMO
+    wind = CallableWind(section(15.0, 500.0, 1000.0), direction_deg=0.0)
     c, fleet, sumo_lat = _run(backend, straight_nets["right"], routes, wind, steps=700)
     log = {(round(t, 3), v): o for t, v, o in c.offset_log}
     pairs = [(lat, log[(round(t, 3), v)]) for t, v, lat in sumo_lat if (round(t, 3), v) in log]
@@ -82,13 +83,21 @@ def test_plugin_offsets_reach_sumo_with_one_step_lag(straight_nets, tmp_path, ba
     # SUMO after the step to t + dt shows the model's offset for t + dt (right-hand net: posLat = offset)
     np.testing.assert_allclose(got, want, atol=1e-9)
     assert want.min() < -0.5  # pushed to the right
-    # only vehicles in the zone get a state; each is removed when it leaves; driver seeds from the ids
+    # only vehicles in the zone get a state; each is handed back to SUMO once its deviation has decayed after
+    # the zone (the stand-in's lag, 0.8 s: ~5 s), never at the zone's end; driver seeds from the ids
     assert sorted(d for _, _, d in fleet.added) == sorted(derive_seed(1, v) for v in ("v0", "v1"))
-    assert len(fleet.removed) == 2 and not c.active_vehicle_ids
-    # with the zone 500..1500 m long, each of the two vehicles passes once: 2 passages, ~2 vehicle-km
+    assert len(fleet.removed) == 2 and not c.active_vehicle_ids and c.handbacks == {"decayed": 2, "forced": 0}
+    last = {}
+    for t_s, v, o in c.offset_log:
+        last[v] = (t_s, o)
+    for v, (t_s, o) in last.items():
+        # sigma 0: each accelerates from 25 m/s to the 27.78 m/s limit; v1 departs 5 s after v0
+        earliest = 1500.0 / 27.78 + (5.0 if v == "v1" else 0.0)
+        assert abs(o) <= 0.02 and earliest < t_s < earliest + 1500.0 / 25.0 - 1500.0 / 27.78 + 10.0
+    # the zone 500..1500 m long is passed once by each: 2 passages, 2 vehicle-km plus the decay stretches
     exp = c.exposure_rows()
     assert sum(r["passages"] for r in exp) == 2
-    assert sum(r["vehicle_km"] for r in exp) == pytest.approx(2.0, abs=0.01)
+    assert 2.0 + 0.1 < sum(r["vehicle_km"] for r in exp) < 2.0 + 0.5
 
 
 @pytest.mark.sumo
