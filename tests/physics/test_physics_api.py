@@ -21,7 +21,9 @@ def test_simulate_vehicle_columns_and_classes():
                              driver=True, dt_s=None, wind_angle_deg=90.0)
     assert isinstance(df, pd.DataFrame)
     assert list(df.columns) == ["t_s", "x_m", "lateral_offset_m", "yaw_angle_deg", "yaw_rate_degps",
-                                "steering_wheel_angle_deg", "lateral_accel_mps2", "load_transfer_ratio"]
+                                "steering_wheel_angle_deg", "lateral_accel_mps2", "load_transfer_ratio",
+                                "vehicle_load_transfer_ratio", "friction_use", "regime"]
+    assert set(df["regime"]) == {"full"}
     assert df["t_s"].iloc[0] == 0.0 and df["t_s"].iloc[-1] == pytest.approx(3.0)
     assert df["lateral_offset_m"].iloc[0] == 0.0
     # the car is pushed right, yaws nose-right (leeward) first, accelerates to the right
@@ -133,14 +135,14 @@ def test_parameters_hash_changes_with_the_files(tmp_path, monkeypatch):
     shutil.copytree(classes.data_dir(), copy)
     csv = copy / "aero" / "compact_car.csv"
     text = csv.read_text(encoding="utf-8")
-    assert "1.0,0.034976," in text
+    assert "1.0,0.045000," in text
     classes.load_vehicle_class.cache_clear()
     classes.load_tire_set.cache_clear()
     try:
         monkeypatch.setattr(classes, "data_dir", lambda: copy)
         assert classes.parameter_files()[0].is_relative_to(copy)
         assert parameters_sha256() == h
-        csv.write_text(text.replace("1.0,0.034976,", "1.0,0.034977,", 1), encoding="utf-8")
+        csv.write_text(text.replace("1.0,0.045000,", "1.0,0.034977,", 1), encoding="utf-8")
         classes.load_vehicle_class.cache_clear()
         classes.load_tire_set.cache_clear()
         assert parameters_sha256() != h

@@ -1,0 +1,207 @@
+"""The driver's perception feed-forward: the rim force that counters the wind's own push, and its lag.
+
+A driver in a crosswind steers in three phases (Tsuchiya et al. 1976): (1) a lag of steering, (2) an
+"instinctive" counter-steer learnt by experience, (3) corrective tracking. Yoshimoto's preview (seed paper
+Eqs. 6-8, ``integrate.advance_kernel``) is phase (3). Phases (1)-(2) are a feed-forward of the felt push
+of the wind (Wakasugi et al., AVEC'98, the "wind reaction model": the steering responds to the wind and to
+the desired future course deviation), through a first-order perception lag:
+
+    f_ff' = (k F_w - f_ff) / tau_p
+
+with k the driver's ``feedforward_gain``, tau_p its ``perception_lag_s`` and F_w
+(:func:`wind_push_rim_force`) the rim force that, held, balances the wind's side force and yaw moment.
+F_w depends on the wind and the speed only (not on the vehicle's motion), so the feed-forward is an
+exogenous input of the driver-vehicle loop: it does not change the loop's gain margins
+(``stability.py``). The step loop adds f_ff to the held preview force.
+
+References
+----------
+Tsuchiya, K., Harada, H. & Watari, A. (1976). FISITA 1976 (abstract): three phases of the driver's
+crosswind response. Wakasugi, T., Soma, H. & Hiramatsu, K. (1998). AVEC'98 (abstract): the wind
+reaction model. Both in docs/references.md, "Drivers".
+"""
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from .columns import CP_LF, CP_LN, CP_LR, CP_M, CP_NPTS, CP_RHO, CP_RW, CP_S, CP_TC, TP_DZ1, TP_DZ2, TP_FZ0, TP_R0
+from .kernel import FASTMATH, GRAVITY, _abs_angle
+
+
+@njit(cache=True, fastmath=FASTMATH)
+def wind_push_rim_force(u, wind, cos_th, sin_th, cp, tp, aero, pts, n_ratio, mu):
+    """The steady rim force that holds the wind's own aerodynamic side force and yaw moment.
+
+    Parameters
+    ----------
+    u : float
+        Speed [m/s].
+    wind : ndarray (>= npts,)
+        Wind speeds at the class's body sample points [m/s].
+    cos_th, sin_th : float
+        Cosine and sine of the relative wind angle (docs/glossary.md).
+    cp, tp, aero, pts : ndarray
+        The class's parameter, tire, aerodynamic and sample-point rows (``columns.class_parameter_rows``).
+    n_ratio : float
+        Inverse overall steering ratio n [-].
+    mu : float
+        Road friction scale [-] (the trail at zero slip does not depend on it).
+
+    Returns
+    -------
+    float
+        F_w [N at the steering-wheel rim, positive left]: the push of the wind, evaluated with the vehicle
+        at y = psi = v = 0 (not of the vehicle's own motion).
+
+    Notes
+    -----
+    The side force Y and yaw moment N of Eqs. (4)-(5) at the body sample points (as ``kernel.rhs``); held
+    without yawing they need a front-axle force Fyf = -(Y l_r + N) / (l_f + l_r). In the force-control
+    reading of Eq. (9) (wc' = 0) a steady rim force f holds Fyf = f r / (n (t_p + t_c)), so
+    F_w = (t_p + t_c) Fyf n / r, with t_p the pneumatic trail at zero slip and static load and t_c the
+    caster trail. It equals the trim solver's total held force within 0.2-10 % for every class at 80-120
+    km/h in 10-20 m/s (the rest is the crab angle's effect; docs/validation.md).
+
+    References
+    ----------
+    Maruyama & Yamazaki (2006), Eqs. (4), (5), (9).
+    """
+    rho_s = 0.5 * cp[CP_RHO] * cp[CP_S]
+    ln = cp[CP_LN]
+    npts = int(cp[CP_NPTS])
+    ngrid = aero.shape[0]
+    inv_step = (ngrid - 1) / math.pi
+    fy_a = 0.0
+    n_a = 0.0
+    for k in range(npts):
+        w = wind[k]
+        ax = w * cos_th - u
+        ay = -w * sin_th
+        v2 = ax * ax + ay * ay
+        if v2 <= 0.0:
+            continue
+        yq = -ay
+        if yq > 0.0:
+            sgn = 1.0
+        elif yq < 0.0:
+            sgn = -1.0
+        else:
+            sgn = math.copysign(1.0, yq) if ax > 0.0 else 0.0
+        pos = _abs_angle(yq, -ax) * inv_step
+        i0 = int(pos)
+        if i0 >= ngrid - 1:
+            i0 = ngrid - 2
+        fr = pos - i0
+        cy = aero[i0, 0] + fr * (aero[i0 + 1, 0] - aero[i0, 0])
+        cn = aero[i0, 1] + fr * (aero[i0 + 1, 1] - aero[i0, 1])
+        q = rho_s * v2
+        fp = -sgn * q * cy                              # (4)
+        fy_a += fp
+        n_a += -sgn * q * ln * cn + pts[k] * fp         # (5) plus the point's force about the body centre
+    fy_a /= npts
+    n_a /= npts
+    lf = cp[CP_LF]
+    lr = cp[CP_LR]
+    wb = lf + lr
+    fz_w = 0.5 * cp[CP_M] * GRAVITY * lr / wb
+    # the pneumatic trail at zero slip (Pacejka 2012, Eq. 4.E41 with alpha = 0: D_t)
+    trail = fz_w * tp[TP_R0] / tp[TP_FZ0] * (tp[TP_DZ1] + tp[TP_DZ2] * (fz_w / tp[TP_FZ0] - 1.0))
+    fyf = -(fy_a * lr + n_a) / wb
+    return (trail + cp[CP_TC]) * fyf * n_ratio / cp[CP_RW]     # (9) at wc' = 0
+
+
+@njit(cache=True, inline="always", fastmath=FASTMATH)
+def lagged_feedforward(state, target, lag, duration, decay):
+    """The perception lag over one call with its input held: the new lag state and its mean over the call.
+
+    Parameters
+    ----------
+    state : float
+        The lag state f_ff at the start of the call [N].
+    target : float
+        The held input k F_w [N].
+    lag : float
+        Perception lag tau_p [s] (> 0).
+    duration : float
+        The call's length [s] (>= 0).
+    decay : float
+        exp(-duration / lag) [-].
+
+    Returns
+    -------
+    new_state, mean : float
+        f_ff at the end of the call and its mean over the call [N] (the force the step loop holds).
+
+    Notes
+    -----
+    Exact solution of f_ff' = (target - f_ff) / tau_p: f_ff(t) = target + (f_ff(0) - target) e^(-t / tau_p);
+    its mean over [0, d] is target + (f_ff(0) - target) tau_p (1 - e^(-d / tau_p)) / d.
+    """
+    x0 = state - target
+    mean = target + x0 * (lag / duration * (1.0 - decay) if duration > 0.0 else 1.0)
+    return target + x0 * decay, mean
+
+
+@njit(cache=True, fastmath=FASTMATH)
+def feedforward_pass(slots, duration, speed, wind, cos_th, sin_th, n_ratio, status, cls, cp_all, tp_all,
+                     aero_all, pts_all, drv_on, mu, ff_gain, ff_lag, ff_state, low_speed_mps, resume_speed_mps,
+                     ff_add):
+    """The perception feed-forward of every vehicle over one ``Fleet.advance`` call, before the step loop.
+
+    For each vehicle with a driver and k > 0 that the step loop will run in the "full" regime (the same
+    regime switch as ``integrate.advance_kernel``), the lag state is advanced exactly over the call with
+    its input k F_w held (:func:`wind_push_rim_force`, :func:`lagged_feedforward`), and its mean over the
+    call is the rim force the step loop adds to the held preview force. A separate pass keeps the step
+    loop's compiled code small (measured: 15 % of the step's cost when inlined there).
+
+    Parameters
+    ----------
+    slots : ndarray of int64 (n,)
+        The fleet's slots.
+    duration : float
+        The call's length [s].
+    speed : ndarray (n,)
+        Speeds [m/s].
+    wind : ndarray (n, P)
+        Wind speeds at the sample points [m/s].
+    cos_th, sin_th : ndarray (n,)
+        Cosine and sine of the relative wind angles.
+    n_ratio : ndarray (n,)
+        Inverse overall steering ratios [-].
+    status : ndarray of int8
+        Regime per slot (``columns.py`` codes; read only).
+    cls : ndarray of int64
+        Class code per slot.
+    cp_all, tp_all, aero_all, pts_all : ndarray
+        The classes' parameter, tire, aerodynamic and sample-point rows.
+    drv_on : ndarray of int8
+        1 where the slot has a driver.
+    mu : ndarray
+        Road friction scale per slot [-].
+    ff_gain, ff_lag, ff_state : ndarray
+        Per slot: the gain k [-], the perception lag [s] and the lag state [N] (updated).
+    low_speed_mps, resume_speed_mps : float
+        The low-speed regime's thresholds [m/s] (as ``advance_kernel``).
+    ff_add : ndarray (n,)
+        Receives the held feed-forward rim force of each row over the call [N] (0 without).
+    """
+    last_lag = -1.0
+    dec = 1.0
+    for ii in range(slots.shape[0]):
+        i = slots[ii]
+        ff_add[ii] = 0.0
+        st = status[i]
+        u = speed[ii]
+        full = (st == 0 and u >= low_speed_mps) or (st == 1 and u >= resume_speed_mps)
+        if not full or drv_on[i] == 0 or ff_gain[i] <= 0.0:
+            continue
+        c = cls[i]
+        fw = ff_gain[i] * wind_push_rim_force(u, wind[ii], cos_th[ii], sin_th[ii], cp_all[c], tp_all[c],
+                                              aero_all[c], pts_all[c], n_ratio[ii], mu[i])
+        lag = ff_lag[i]
+        if lag != last_lag:      # one exponential per distinct lag (the shipped drivers share 0.4 s)
+            dec = math.exp(-duration / lag)
+            last_lag = lag
+        ff_state[i], ff_add[ii] = lagged_feedforward(ff_state[i], fw, lag, duration, dec)
