@@ -273,7 +273,7 @@ class CrosswindCoupling:
                            {"peak_excursion_m": exc, "side": side, "beyond": beyond})
             keep[k] = False
         clock.lap("events")
-        self._advance(slots, rows, speed, heading, t_s)
+        self._advance(slots, rows, speed, heading, t_s, keep)
         for k, kind, onset, t_inc in self._step_events.physics_incidents(slots):
             if keep[k]:
                 s = int(slots[k])
@@ -390,11 +390,14 @@ class CrosswindCoupling:
         s.lane_count[slots] = rows.lane_count
         return dist, passages
 
-    def _advance(self, slots, rows: _Rows, speed, heading, t_s):
-        """Step 7: the dynamics from t to t + dt, with the wind at each vehicle's body points (calm off the
-        carriageways, where the model has no wind)."""
+    def _advance(self, slots, rows: _Rows, speed, heading, t_s, keep):
+        """Step 7: the dynamics from t to t + dt of the rows ``keep`` (not taken out by a road departure), with
+        the wind at each vehicle's body points (calm off the carriageways, where the model has no wind)."""
         clock = self.timings
         tp = time.process_time()
+        if not keep.all():
+            slots, speed, heading = slots[keep], speed[keep], heading[keep]
+            rows = rows._replace(cw=rows.cw[keep], chainage_m=rows.chainage_m[keep], off_road=rows.off_road[keep])
         points = self._s.points[slots]     # (n, P) behind the bumper (cached at entry)
         height = self._s.height_m[slots] * WIND_HEIGHT_FRACTION
         # sample only each class's own points (a car has 4 of the coach's 12); the other columns stay NaN

@@ -1,6 +1,8 @@
 """``crosswind run SCENARIO.toml --out DIR`` and :func:`run_scenario`: a thin loop around the plugin.
 
-1. load and validate the scenario (ConfigError before SUMO starts), apply CLI overrides;
+1. load and validate the scenario (ConfigError before SUMO starts), apply CLI overrides; check the operating
+   envelope (:func:`checked_envelope`: a class at a speed and local mean wind outside its drivers' stable
+   set is refused, naming class, speed, wind and margins);
 2. the warm state: the network full of traffic after ``demand.warmup_s`` of plain SUMO, saved with
    ``simulation.saveState`` and cached per network + demand + seed + SUMO options (``--load-state`` /
    ``--save-state`` name one explicitly); the warm-up is never counted as exposure;
@@ -30,6 +32,7 @@ from tqdm import tqdm
 
 from ..errors import ConfigError, CrosswindError, ImplausibleInputWarning, SimulationError, StorageError
 from ._traci_calls import sumo_binary, sumo_errors, sumo_module
+from .envelope import mean_wind, run_envelope
 from .interrupts import Interruptible, RunInterrupted
 from .output_set import OutputSet, package_versions, prepare_out_dir
 from .plugin import CrosswindCoupling
@@ -40,7 +43,7 @@ from .scenario import Scenario, implausible_inputs
 from .warm_state import resolve_warm_state, warm_state_cache_dir
 
 __all__ = ["RunResult", "apply_perturbations", "build_parser", "build_wind_source", "build_zones",
-           "check_run_inputs", "main", "parse_run_options", "run_scenario", "write_outputs_for"]
+           "check_run_inputs", "checked_envelope", "main", "parse_run_options", "run_scenario", "write_outputs_for"]
 from .windsource import FieldWind
 from .zones import DEFAULT_ACTIVATION_GUST_MPS, zones_from_gust_profile
 
@@ -165,7 +168,8 @@ def run_scenario(path_or_config, out_dir, *, end_s: float | None = None, seed: i
     Raises
     ------
     ConfigError
-        A bad scenario, override or output folder, before SUMO starts (nothing written).
+        A bad scenario, override or output folder, or a class that would meet a speed and local mean wind
+        outside its drivers' stable set (:func:`checked_envelope`), before SUMO starts (nothing written).
     StorageError
         The output folder or the warm-state cache cannot take a file (a full disk); the folder is named.
     SimulationError
@@ -183,10 +187,12 @@ def run_scenario(path_or_config, out_dir, *, end_s: float | None = None, seed: i
     overrides = dict(end_s=end_s, seed=seed, mode=mode, wind_speed_mps=wind_speed_mps,
                      wind_direction_deg=wind_direction_deg)
     scenario, site, fleet = _checked_inputs(path_or_config, overrides, fleet, wind, coupled, load_state)
+    envelope = checked_envelope(scenario, site, wind) if coupled else {}
     out_dir = prepare_out_dir(out_dir, overwrite=overwrite)
     run_id = out_dir.resolve().name
     outputs = OutputSet(out_dir)
     info = _initial_info(scenario, run_id, backend, coupled, load_state)
+    info["operating_envelope"] = {cls: env.record() for cls, env in envelope.items()}
     outputs.start(info)
     loop = _Loop()
     failure = None
@@ -283,6 +289,35 @@ def _close(loop: "_Loop") -> None:
             loop.traci.close()
         except sumo_errors(loop.traci):  # the simulation is gone already
             pass
+
+
+def checked_envelope(scenario: Scenario, site, wind=None) -> dict:
+    """The run's operating envelope checked before SUMO starts (:mod:`~crosswind_traci.coupling.envelope`):
+    every class's highest speed and local mean wind in the run's zones against its drivers' stable set.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run's scenario (after its overrides and perturbations).
+    site : Site
+        Its site.
+    wind : WindSource, optional
+        The run's wind; default: the scenario's wind field without its turbulence
+        (:func:`~crosswind_traci.coupling.envelope.mean_wind`: the local means and zones need none).
+
+    Returns
+    -------
+    dict of str to ClassEnvelope
+        Per class (recorded in run.json, ``operating_envelope``).
+
+    Raises
+    ------
+    ConfigError
+        Field ``operating envelope``: a (class, speed, local mean wind) outside the stable set, with the
+        margins and what to change (nothing is written, SUMO is not started).
+    """
+    w = wind if wind is not None else mean_wind(scenario, site)
+    return run_envelope(scenario, site, w, build_zones(scenario, site, w))
 
 
 def _checked_inputs(path_or_config, overrides: dict, fleet, wind, coupled: bool, load_state):

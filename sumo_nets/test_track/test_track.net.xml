@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 
-<!-- generated on 2026-12-14T05:51:47.018838+00:00 by Eclipse SUMO netconvert 1.28.0
+<!-- generated on 2026-12-18T15:12:34.083223+00:00 by Eclipse SUMO netconvert 1.28.0
 <netconvertConfiguration xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" xsi:noNamespaceSchemaLocation="http://sumo.dlr.de/xsd/netconvertConfiguration.xsd">
 
     <input>
@@ -10,7 +10,7 @@
     </input>
 
     <output>
-        <output-file value="/work/main/sumo_nets/test_track/test_track.net.xml"/>
+        <output-file value="/work/wt/i9-coupling/sumo_nets/test_track/test_track.net.xml"/>
     </output>
 
     <processing>
@@ -33,28 +33,28 @@
 
     <location netOffset="0.00,0.00" convBoundary="0.00,-0.00,2610.00,-0.00" origBoundary="0.00,0.00,2610.00,0.00" projParameter="!"/>
 
-    <type id="test_track" priority="10" numLanes="2" speed="33.33" spreadType="center" width="3.60"/>
+    <type id="test_track" priority="10" numLanes="2" speed="27.78" spreadType="center" width="3.60"/>
 
     <edge id=":TT_test_end_0" function="internal">
-        <lane id=":TT_test_end_0_0" index="0" speed="33.33" length="0.10" width="3.60" shape="2110.00,1.80 2110.00,1.80"/>
-        <lane id=":TT_test_end_0_1" index="1" speed="33.33" length="0.10" width="3.60" shape="2110.00,-1.80 2110.00,-1.80"/>
+        <lane id=":TT_test_end_0_0" index="0" speed="27.78" length="0.10" width="3.60" shape="2110.00,1.80 2110.00,1.80"/>
+        <lane id=":TT_test_end_0_1" index="1" speed="27.78" length="0.10" width="3.60" shape="2110.00,-1.80 2110.00,-1.80"/>
     </edge>
     <edge id=":TT_test_start_0" function="internal">
-        <lane id=":TT_test_start_0_0" index="0" speed="33.33" length="0.10" width="3.60" shape="2000.00,1.80 2000.00,1.80"/>
-        <lane id=":TT_test_start_0_1" index="1" speed="33.33" length="0.10" width="3.60" shape="2000.00,-1.80 2000.00,-1.80"/>
+        <lane id=":TT_test_start_0_0" index="0" speed="27.78" length="0.10" width="3.60" shape="2000.00,1.80 2000.00,1.80"/>
+        <lane id=":TT_test_start_0_1" index="1" speed="27.78" length="0.10" width="3.60" shape="2000.00,-1.80 2000.00,-1.80"/>
     </edge>
 
     <edge id="TT_runin" from="TT_start" to="TT_test_start" priority="10" type="test_track" spreadType="center">
-        <lane id="TT_runin_0" index="0" speed="33.33" length="2000.00" width="3.60" shape="0.00,1.80 2000.00,1.80"/>
-        <lane id="TT_runin_1" index="1" speed="33.33" length="2000.00" width="3.60" shape="0.00,-1.80 2000.00,-1.80"/>
+        <lane id="TT_runin_0" index="0" speed="27.78" length="2000.00" width="3.60" shape="0.00,1.80 2000.00,1.80"/>
+        <lane id="TT_runin_1" index="1" speed="27.78" length="2000.00" width="3.60" shape="0.00,-1.80 2000.00,-1.80"/>
     </edge>
     <edge id="TT_runout" from="TT_test_end" to="TT_end" priority="10" type="test_track" spreadType="center">
-        <lane id="TT_runout_0" index="0" speed="33.33" length="500.00" width="3.60" shape="2110.00,1.80 2610.00,1.80"/>
-        <lane id="TT_runout_1" index="1" speed="33.33" length="500.00" width="3.60" shape="2110.00,-1.80 2610.00,-1.80"/>
+        <lane id="TT_runout_0" index="0" speed="27.78" length="500.00" width="3.60" shape="2110.00,1.80 2610.00,1.80"/>
+        <lane id="TT_runout_1" index="1" speed="27.78" length="500.00" width="3.60" shape="2110.00,-1.80 2610.00,-1.80"/>
     </edge>
     <edge id="TT_test_straight" from="TT_test_start" to="TT_test_end" priority="10" type="test_track" spreadType="center">
-        <lane id="TT_test_straight_0" index="0" speed="33.33" length="110.00" width="3.60" shape="2000.00,1.80 2110.00,1.80"/>
-        <lane id="TT_test_straight_1" index="1" speed="33.33" length="110.00" width="3.60" shape="2000.00,-1.80 2110.00,-1.80"/>
+        <lane id="TT_test_straight_0" index="0" speed="27.78" length="110.00" width="3.60" shape="2000.00,1.80 2110.00,1.80"/>
+        <lane id="TT_test_straight_1" index="1" speed="27.78" length="110.00" width="3.60" shape="2000.00,-1.80 2110.00,-1.80"/>
     </edge>
 
     <junction id="TT_end" type="dead_end" x="2610.00" y="-0.00" incLanes="TT_runout_0 TT_runout_1" intLanes="" shape="2610.00,3.60 2610.00,-3.60"/>

@@ -1,7 +1,9 @@
 """End-to-end runs of the default scenario on the expressway (real libsumo, pinned SUMO options).
 
 Short runs to stay in budget: a 240 s warm-up (cached per network + demand + seed), then 40 s counted
-at U10 = 25 m/s (the issue's condition) with peak demand. Checked: protrusions at exposed features and
+at U10 = 22 m/s with peak demand (the strongest wind the default scenario's operating envelope admits
+without a speed limit: at U10 >= ~23 the light van's drivers at 120 km/h meet an unstable local mean and
+the run is refused, tests/coupling/test_coupling_envelope.py). Checked: protrusions at exposed features and
 none inside tunnels; behind a full barrier a protrusion rate reduced at least as much as its shelter
 factor; none with zero wind; identical event tables for the same seeds, different ones for another seed;
 nothing lost; exposure adds up to SUMO's driven distance in the zones; a closure strands nobody; a SUMO
@@ -29,7 +31,7 @@ COUNTED_S = 40.0
 def _scenario(**changes) -> dict:
     """The shipped default scenario as a dict with absolute paths, shortened for tests."""
     raw = expressway_scenario(WARMUP_S, WARMUP_S + COUNTED_S)
-    raw["wind"]["speed_mps"] = 25.0
+    raw["wind"]["speed_mps"] = 22.0
     for key, value in changes.items():
         section, field = key.split("__")
         raw.setdefault(section, {})[field] = value
