@@ -292,7 +292,9 @@ def run_envelope(scenario, site, wind, zones) -> dict[str, ClassEnvelope]:
                 raise ConfigError(err.field, err.value, f"{err.allowed} [the run: class {cls!r} drives at up to "
                                   f"{v_kmh:g} km/h in its zones (vType maxSpeed, lane limit x speedFactor bound"
                                   f"{', posted limit' if v_kmh < speed_kmh(math.inf) else ''}) and meets local "
-                                  f"means of up to {w_mps:.1f} m/s at U10 {scenario.wind.speed_mps:g} m/s]",
+                                  f"means of up to {w_mps:.1f} m/s at U10 {scenario.wind.speed_mps:g} m/s; a posted "
+                                  f"limit lets it drive at up to that limit x its speedFactor bound "
+                                  f"{max(vt['speed_factor_max'] for vt in vts):g}]",
                                   file=scenario.file) from None
         out[cls] = ClassEnvelope(cls, speed_kmh(math.inf), top_mean, tuple(pieces))
     return out

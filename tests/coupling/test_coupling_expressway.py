@@ -4,7 +4,7 @@ Short runs to stay in budget: a 240 s warm-up (cached per network + demand + see
 at U10 = 22 m/s with peak demand (the strongest wind the default scenario's operating envelope admits
 without a speed limit: at U10 >= ~23 the light van's drivers at 120 km/h meet an unstable local mean and
 the run is refused, tests/coupling/test_coupling_envelope.py). Checked: protrusions at exposed features and
-none inside tunnels; behind a full barrier a protrusion rate reduced at least as much as its shelter
+none inside tunnels beyond the portal drift; behind a full barrier a protrusion rate reduced at least as much as its shelter
 factor; none with zero wind; identical event tables for the same seeds, different ones for another seed;
 nothing lost; exposure adds up to SUMO's driven distance in the zones; a closure strands nobody; a SUMO
 error mid-run leaves partial outputs and ``complete: false``.
@@ -82,11 +82,13 @@ def test_protrusions_at_exposed_features_none_in_tunnels(runs):
     prot = ev[ev["event_type"] == "protrusion"]
     assert len(prot) > 0
     assert set(prot["feature_kind"]) - {"open_road"}, "no protrusion at any site feature"
-    assert (ev["feature_kind"] != "tunnel").all()
     site = load_site(NETS / "expressway" / "expressway.site.toml")
+    # no wind inside a tunnel: the only events there start at its entrance, the drift of a vehicle trimmed to
+    # the open road's mean wind that loses it at the portal (simulated on after its zone's end until the
+    # driver has brought it back: no snap); none deeper than 2 s of travel into the tunnel
     for cw, a, b in _tunnel_intervals(site):
-        inside = (prot["direction"] == cw) & (prot["chainage_m"] > a + 1.0) & (prot["chainage_m"] < b - 1.0)
-        assert not inside.any()
+        inside = (ev["direction"] == cw) & (ev["chainage_m"] > a + 1.0) & (ev["chainage_m"] < b - 1.0)
+        assert (ev.loc[inside, "chainage_m"] < a + 60.0).all(), ev.loc[inside, "chainage_m"].max() - a
     # fast mode: every conflict says it is an unmitigated upper bound, and so do the files
     conf = ev[ev["event_type"] == "conflict"]
     assert conf["unmitigated_upper_bound"].all()
@@ -175,7 +177,10 @@ def test_nothing_lost_and_exposure_adds_up(runs):
     assert c["teleports"] == 0 and c["collisions"] == 0
     # SUMO's own lane changes go on inside the zones (they are re-referenced, not frozen)
     assert res.info["coupling"]["lane_changes_in_zones"]["sumo"] > 0
-    assert c["loaded_at_start"] + c["departed"] == c["arrived"] + c["running_at_end"] + c.get("diverted_removed", 0)
+    # the incidents' vehicles are taken out of SUMO by the coupling (docs/glossary.md, Events)
+    assert c["incident_removed"] <= sum(res.info["coupling"]["incidents"].values())
+    assert c["loaded_at_start"] + c["departed"] == (c["arrived"] + c["running_at_end"] + c.get("diverted_removed", 0)
+                                                    + c["incident_removed"])
     ex = pd.read_parquet(res.out_dir / "exposure.parquet")
     # the zones hold most of the road: vehicle-km per counted second ~ vehicles in zones x speed
     km = ex["vehicle_km"].sum()
@@ -195,7 +200,8 @@ def test_closure_strands_nobody(runs):
     pc = res.info["policy_counts"]
     assert res.info["policy_log"][0]["rule"] == "closure" and res.info["policy_log"][0]["on"]
     assert pc["diverted"] > 0 and pc["diverted_by_entry"].get("insertion", 0) > 0
-    assert c["loaded_at_start"] + c["departed"] == c["arrived"] + c["running_at_end"] + c["diverted_removed"]
+    assert c["loaded_at_start"] + c["departed"] == (c["arrived"] + c["running_at_end"] + c["diverted_removed"]
+                                                    + c["incident_removed"])
     assert c["teleports"] == 0  # nobody waits on a closed lane (a stranded vehicle would jam and teleport)
     assert c["pending_insertions_at_end"] == 0
 

@@ -330,8 +330,9 @@ def test_bad_driver_population_names_the_field(drivers, field):
 
 
 def test_unstable_driver_population_stops_before_sumo_starts(tmp_path, monkeypatch):
-    """A spread of the sampling period takes the paper driver on the compact car out of its stable set
-    (data/driver_populations.toml): the run refuses it before SUMO starts, naming the class."""
+    """A spread of the sampling period takes the class drivers out of their stable set
+    (data/driver_populations.toml): the run refuses it before SUMO starts, naming the first class checked
+    (since the class drivers of issue 9: the empty box truck)."""
     from crosswind_traci.coupling import run as R
 
     def no_sumo(*a, **k):
@@ -342,13 +343,14 @@ def test_unstable_driver_population_stops_before_sumo_starts(tmp_path, monkeypat
     raw["drivers"] = {"population": {"sampling_period_spread_s": 0.1}}
     with pytest.raises(ConfigError) as info:
         R.run_scenario(_scenario_file(tmp_path, raw, d), tmp_path / "out")
-    assert info.value.field == "drivers.population" and "compact_car" in info.value.allowed
+    assert info.value.field == "drivers.population" and "class 'box_truck_empty'" in info.value.allowed
     assert str(info.value.file).endswith("scenario.toml")
 
 
 def test_aero_scale_that_destabilises_a_driver_stops_before_sumo_starts(tmp_path, monkeypatch):
-    """The paper driver on the compact car leaves its stable set at 130 km/h from an aerodynamic scale of
-    ~1.35 (physics.driver.check_driver with aero_scale): a run refuses it before SUMO starts."""
+    """An aerodynamic scale of 2 takes a class driver out of its stable set (physics.driver.check_driver with
+    aero_scale; since the class drivers of issue 9 the laden box truck is the first class found): a run
+    refuses it before SUMO starts, naming the class."""
     from crosswind_traci.coupling import run as R
 
     def no_sumo(*a, **k):
@@ -359,4 +361,4 @@ def test_aero_scale_that_destabilises_a_driver_stops_before_sumo_starts(tmp_path
     raw["physics"] = {"aero_coefficient_scale": 2.0}
     with pytest.raises(ConfigError) as info:
         R.run_scenario(_scenario_file(tmp_path, raw, d), tmp_path / "out")
-    assert info.value.field == "physics.aero_coefficient_scale" and "compact_car" in info.value.allowed
+    assert info.value.field == "physics.aero_coefficient_scale" and "class 'box_truck_laden'" in info.value.allowed
