@@ -1,15 +1,16 @@
 """The protrusion geometry (docs/glossary.md, "Events"): a vehicle's body outline against its lane's markings.
 
-One definition, used by the coupling's events and conflicts and by the studies' characteristic curves:
-the outline is the body's length x width rectangle, turned by the yaw angle relative to the lane, placed
-by its centre of gravity's lateral offset (positive to the left of travel). A corner at body coordinates
-(x_c forward of the c.g., y_c to the left) lies at the lateral position
+One definition, used by the coupling's events and conflicts (the studies' characteristic curves use the
+same corners, ``studies.characteristic.body_excursion_m``): the outline is the body's length x width
+rectangle, turned by the yaw angle relative to the lane, placed by its centre of gravity's lateral offset
+(positive to the left of travel). A corner at body coordinates (x_c forward of the c.g., y_c to the left)
+lies at the lateral position
 
 .. math:: y + x_c \\sin\\psi + y_c \\cos\\psi
 
 with x_c = x_f (the front bumper, ``cg_from_front_m`` ahead of the c.g.) or x_r = -(L - x_f), and
-y_c = +-W/2 (ISO 8855 axes). The body centre lies ``L/2 - x_f`` behind the c.g. when x_f > L/2, so the
-outline is not centred on the c.g. once the vehicle yaws.
+y_c = +-W/2 (ISO 8855 axes). The body centre lies ``x_f - L/2`` ahead of the c.g. (behind it when
+negative), so the outline is not centred on the c.g. once the vehicle yaws.
 
 The **excursion** beyond a marking is the outline's largest distance beyond it; it can never exceed the
 road width beyond that marking (:func:`room_beyond_markings_m`): the lanes of the same direction beyond it
@@ -27,8 +28,6 @@ DEFAULT_SHOULDER_WIDTH_M = 2.5
 #: the paved width beyond the median-side lane's marking up to the median barrier [m] (assumption [E]: the
 #: default network's 3 m median with its guard rail on the axis, sumo_nets/expressway/make_sources.py)
 DEFAULT_MEDIAN_SIDE_WIDTH_M = 1.5
-#: a lane width [m] used where none is given (the seed paper's and JH expressways' 3.6 m lane)
-DEFAULT_LANE_WIDTH_M = 3.6
 
 
 def outline_extents_m(offset_left_m, yaw_rad, length_m, width_m, cg_from_front_m):
@@ -86,35 +85,6 @@ def excursions_beyond_markings_m(left_m, right_m, lane_width_m):
     """
     half_lane = 0.5 * np.asarray(lane_width_m, dtype=float)
     return np.asarray(left_m) - half_lane, -np.asarray(right_m) - half_lane
-
-
-def body_excursion_m(lateral_offset_m, yaw_angle_rad, *, length_m: float, width_m: float, cg_from_front_m: float,
-                     lane_width_m: float = DEFAULT_LANE_WIDTH_M):
-    """The largest distance of the body outline beyond either lane marking (negative: inside the lane).
-
-    Parameters
-    ----------
-    lateral_offset_m : float or array
-        Lateral offset y of the c.g. from the lane centre, left positive [m].
-    yaw_angle_rad : float or array
-        Yaw angle psi relative to the lane, nose-left positive [rad].
-    length_m : float
-        Body length [m].
-    width_m : float
-        Body width [m].
-    cg_from_front_m : float
-        Distance of the c.g. behind the front bumper [m].
-    lane_width_m : float
-        Lane width [m]; the markings lie at +-lane_width_m / 2.
-
-    Returns
-    -------
-    float or ndarray
-        max over the corners of |lateral position| - lane_width_m / 2 [m], shaped as the inputs.
-    """
-    left, right = outline_extents_m(lateral_offset_m, yaw_angle_rad, length_m, width_m, cg_from_front_m)
-    exc_l, exc_r = excursions_beyond_markings_m(left, right, lane_width_m)
-    return np.maximum(exc_l, exc_r)
 
 
 def outline_half_width_m(length_m, width_m, yaw_rad):
