@@ -154,9 +154,14 @@ def test_demand_with_vtypes_but_no_traffic_is_refused(tmp_path):
     assert info.value.file == str(path)
 
 
-def test_u10_that_looks_like_km_per_h_is_said_loudly(tmp_path, no_sumo):
+def test_u10_that_looks_like_km_per_h_is_said_loudly(tmp_path, no_sumo, monkeypatch):
     """72 typed for 72 km/h: beyond any 10-minute mean on record near the ground (69.8 m/s); a warning that
-    gives the km/h reading; 60 m/s (a record-class typhoon) passes quietly."""
+    gives the km/h reading; 60 m/s (a record-class typhoon) passes quietly. (Such a run is then refused by
+    the operating envelope, after the warning; the envelope is taken out here to see the record.)"""
+    with pytest.warns(ImplausibleInputWarning, match="20.0 m/s"), pytest.raises(ConfigError, match="operating envelope"):
+        R.run_scenario(_raw(), tmp_path / "refused", wind_speed_mps=72.0)
+    assert not (tmp_path / "refused").exists()
+    monkeypatch.setattr(R, "checked_envelope", lambda *a, **k: {})
     sc = load_scenario(_raw())
     (text,) = implausible_inputs(with_overrides(sc, wind_speed_mps=72.0))
     assert "72 m/s" in text and "20.0 m/s" in text and "km/h" in text

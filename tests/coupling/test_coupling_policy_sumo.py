@@ -303,7 +303,12 @@ def test_ban_empties_the_entry_zone_and_shows_in_the_outputs(run):
     ex_banned = ex[ex["vehicle_class"].isin(BANNED)]
     ex_other = ex[~ex["vehicle_class"].isin(BANNED)]
     assert ex_banned["passages"].sum() == banned_z0["vid"].nunique() >= 1
-    assert ex_banned["vehicle_km"].sum() <= ex_banned["passages"].sum() * (zone["end_chainage_m"] / 1000.0) + 1e-9
+    # each passage's distance: the zone, plus the decay stretch after its exit until the vehicle is handed
+    # back to SUMO (at most MAX_TRAIL_S at the speed limit x the speedFactor bound)
+    from crosswind_traci.coupling.handback import MAX_TRAIL_S
+
+    longest_m = zone["end_chainage_m"] + MAX_TRAIL_S * 100.0 / 3.6 * 1.2
+    assert ex_banned["vehicle_km"].sum() <= ex_banned["passages"].sum() * longest_m / 1000.0 + 1e-9
     others_z0 = in_z0[~in_z0["cls"].isin(BANNED)]
     assert ex_other["passages"].sum() == others_z0["vid"].nunique()
     # the other classes keep entering: more of their passages after the switch than before it
@@ -318,6 +323,7 @@ def test_ban_empties_the_entry_zone_and_shows_in_the_outputs(run):
 def test_nothing_lost_under_the_policy(run):
     k = run.info["counts"]
     assert run.info["complete"] is True
-    assert k["loaded_at_start"] + k["departed"] == k["arrived"] + k["running_at_end"] + k["diverted_removed"]
+    assert k["loaded_at_start"] + k["departed"] == (k["arrived"] + k["running_at_end"] + k["diverted_removed"]
+                                                    + k["incident_removed"])   # taken out after an incident
     assert k["diverted_removed"] == run.info["policy_counts"]["diverted_by_entry"]["insertion"]
     assert k["teleports"] == 0 and k["collisions"] == 0 and k["pending_insertions_at_end"] == 0

@@ -14,10 +14,10 @@ def test_no_class_protrudes_at_the_activation_gust(vehicle):
     """A step from calm to the activation gust, held 30 s, at 60/90/120 km/h and driver phases 0 and 0.5,
     each class driven by its own default driver (``default_driver(vehicle)``, as the coupling's Fleet does).
 
-    Measured 2026-12-14 (outline's largest reach from the lane centre at 1.0 m/s; the lane's half-width is
-    1.8 m): compact_car 0.974, light_van 1.149, box_truck_empty 1.483 (binding: 0.555 m of margin, 0.24 m of
-    it used; protrudes from a 2.33 m/s step), box_truck_laden 1.375, coach 1.384 m. Protrusion onsets of the
-    step: car 8.36, van 3.85, empty truck 2.33, laden truck 4.23, coach 3.96 m/s."""
+    Measured 2026-12-18 with the class drivers of issue 9 (outline's largest reach from the lane centre at
+    1.0 m/s; the lane's half-width is 1.8 m): compact_car 0.928, light_van 1.050, box_truck_empty 1.358
+    (binding: 0.603 m of margin, 0.11 m of it used), box_truck_laden 1.321, coach 1.318 m (before them, on
+    2026-12-14: 0.974, 1.149, 1.483, 1.375, 1.384)."""
     from crosswind_traci.coupling.events import outline_half_width_m
     from crosswind_traci.coupling.zones import DEFAULT_ACTIVATION_GUST_MPS
     from crosswind_traci.physics import simulate_vehicle, vehicle_classes
@@ -37,6 +37,6 @@ def test_no_class_protrudes_at_the_activation_gust(vehicle):
                 vc.length_m, vc.width_m, np.radians(df["yaw_angle_deg"].to_numpy()))
             worst = max(worst, float(reach.max()))
     assert worst < LANE_WIDTH_M / 2, f"{vehicle}: outline reaches {worst:.2f} m from the lane centre"
-    # and the gust does move it (at least 0.1 m for every class, the car being the stiffest at 0.12 m): the
+    # and the gust does move it (at least 5 cm for every class, the coach being the stiffest at 7 cm): the
     # check is on a responding vehicle, not on one the wind never reached
-    assert worst > vc.width_m / 2 + 0.1, f"{vehicle}: outline reaches only {worst:.3f} m"
+    assert worst > vc.width_m / 2 + 0.05, f"{vehicle}: outline reaches only {worst:.3f} m"
