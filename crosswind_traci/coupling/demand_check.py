@@ -1,8 +1,9 @@
 """A scenario's demand, checked before SUMO starts: every vType names its crosswind class; the vehicle mix.
 
-Every vType of the route files must carry the :data:`~crosswind_traci.coupling.vehicles.CLASS_PARAM`
-parameter naming a shipped crosswind class, and every vehicle, flow and trip must use such a vType
-(:func:`check_vtype_classes`). ``demand.vehicle_mix`` replaces the mix of build-nets' level files
+Every vType of the route files maps to a shipped crosswind class (its
+:data:`~crosswind_traci.coupling.vehicles.CLASS_PARAM` parameter, the scenario's ``[vehicles]`` tables or its
+SUMO vClass: :mod:`~crosswind_traci.coupling.vclass`) whose dimensions it does not contradict, and every
+vehicle, flow and trip must use such a vType (:func:`check_vtype_classes`). ``demand.vehicle_mix`` replaces the mix of build-nets' level files
 (:func:`check_vehicle_mix`).
 """
 from __future__ import annotations
@@ -12,34 +13,41 @@ from pathlib import Path
 
 from .._toml import check_number
 from ..errors import ConfigError
-from ..network.demand import route_file_source
-from ..physics.classes import vehicle_classes
+from ..network.demand import check_vtype_dimensions, route_file_source
+from .vclass import SUMO_DEFAULT_VTYPES, crosswind_class
 from .vehicles import CLASS_PARAM
 
 #: the elements of a route file that put traffic on the road
 _TRAFFIC = ("vehicle", "flow", "trip")
 
 
-def check_vtype_classes(route_files, file: Path | None) -> tuple[tuple[str, str], ...]:
-    """Map every vType of the demand to its crosswind class (vType param ``crosswind.class``).
+def check_vtype_classes(route_files, file: Path | None, *, by_vtype: dict | None = None,
+                        by_vclass: dict | None = None) -> tuple[tuple[str, str], ...]:
+    """Map every vType of the demand to its crosswind class (:func:`~crosswind_traci.coupling.vclass.
+    crosswind_class`: the scenario's ``by_vtype``, the vType's ``crosswind.class``, the scenario's
+    ``by_vclass``, the vClass default) and check its dimensions against the class's (one geometry,
+    :func:`~crosswind_traci.network.demand.check_vtype_dimensions` on the dimensions the vType sets).
 
-    A vType without the parameter, a class the physics core does not ship, or a vehicle/flow that uses
-    SUMO's default type (which has no class) is a ConfigError naming the route file; route files without any
-    vehicle, flow or trip (vTypes only: no traffic) are a ConfigError naming the scenario.
+    A vType without a class (its vClass has no default), a class the physics core does not ship, a vType
+    whose length, width or height is not its class's, or a vehicle/flow that uses a vType no file defines is
+    a ConfigError naming the route file (the message lists the valid classes); route files without any
+    vehicle, flow or trip (vTypes only: no traffic) are a ConfigError naming the scenario. Vehicles without a
+    ``type`` use SUMO's ``DEFAULT_VEHTYPE`` (vClass passenger).
 
     Parameters
     ----------
     route_files : sequence of Path
-        The scenario's route files.
+        The scenario's route files (and additional files, which may hold vTypes).
     file : Path, optional
         The scenario file, named in errors about the route files themselves.
+    by_vtype, by_vclass : dict, optional
+        The scenario's ``[vehicles]`` tables (vType id / SUMO vClass -> crosswind class).
 
     Returns
     -------
     tuple of tuple
         Sorted (vType id, crosswind class) pairs.
     """
-    known = set(vehicle_classes())
     classes: dict[str, str] = {}
     users: list[tuple[Path, str, str]] = []
     for rf in route_files:
@@ -47,19 +55,15 @@ def check_vtype_classes(route_files, file: Path | None) -> tuple[tuple[str, str]
             root = ET.parse(rf).getroot()
         except ET.ParseError as exc:
             raise ConfigError("demand.route_files", str(rf), f"well-formed XML ({exc})", file=file) from None
+        here = {}
         for vt in root.iter("vType"):
             vid = vt.get("id")
-            cls = None
-            for par in vt.iter("param"):
-                if par.get("key") == CLASS_PARAM:
-                    cls = par.get("value")
-            if cls is None:
-                raise ConfigError(f"vType[{vid}].param[{CLASS_PARAM}]", None,
-                                  "a crosswind vehicle class (vType <param key=\"crosswind.class\" .../>)",
-                                  file=rf)
-            if cls not in known:
-                raise ConfigError(f"vType[{vid}].param[{CLASS_PARAM}]", cls, f"one of {sorted(known)}", file=rf)
-            classes[vid] = cls
+            param = next((p.get("value") for p in vt.iter("param") if p.get("key") == CLASS_PARAM), None)
+            here[vid] = crosswind_class(vid, param, vt.get("vClass"), by_vtype=by_vtype, by_vclass=by_vclass,
+                                        file=rf)
+        if here:
+            check_vtype_dimensions(rf, classes=here, given_only=True)
+        classes.update(here)
         for dist in root.iter("vTypeDistribution"):
             for vt in dist.get("vTypes", "").split():
                 users.append((rf, f"vTypeDistribution[{dist.get('id')}]", vt))
@@ -68,9 +72,11 @@ def check_vtype_classes(route_files, file: Path | None) -> tuple[tuple[str, str]
             for el in root.iter(tag):
                 users.append((rf, f"{tag}[{el.get('id')}]", el.get("type", "DEFAULT_VEHTYPE")))
     for rf, who, vt in users:
+        if vt not in classes and vt in SUMO_DEFAULT_VTYPES:  # SUMO's own type, unless a file redefines it
+            classes[vt] = crosswind_class(vt, None, SUMO_DEFAULT_VTYPES[vt], by_vtype=by_vtype, by_vclass=by_vclass,
+                                          file=rf)
         if vt not in classes:
-            raise ConfigError(f"{who}.type", vt, "a vType of the demand files that names a crosswind class",
-                              file=rf)
+            raise ConfigError(f"{who}.type", vt, "a vType of the demand files", file=rf)
     if not any(who.split("[", 1)[0] in _TRAFFIC for _, who, _ in users):
         raise ConfigError("demand.route_files", [str(rf) for rf in route_files], "route files with traffic: at least "
                           "one <vehicle>, <flow> or <trip> (these hold vTypes only; the run would count 0 "

@@ -76,7 +76,7 @@ def input_digests(scenario, warm_state: Path | None = None) -> dict:
     Returns
     -------
     dict
-        ``scenario_file``, ``net_file``, ``site_file``, ``warm_state`` (each ``{"path", "blake2b"}`` or
+        ``scenario_file``, ``net_file``, ``site_file``, ``warm_state``, ``sumo_config`` (each ``{"path", "blake2b"}`` or
         None), ``route_files`` and ``additional_files`` (lists of them), ``data_files``
         (:func:`data_files_digest`).
     """
@@ -87,4 +87,5 @@ def input_digests(scenario, warm_state: Path | None = None) -> dict:
             "route_files": [one(p) for p in scenario.route_files],
             "additional_files": [one(p) for p in scenario.additional_files],
             "site_file": one(scenario.site_file), "warm_state": one(warm_state),
+            "sumo_config": one(getattr(scenario, "sumo_config", None)),
             "data_files": data_files_digest()}

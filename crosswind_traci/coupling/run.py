@@ -37,6 +37,7 @@ from .policy import PolicyController
 from .provenance import file_digest, input_digests
 from .run_inputs import apply_perturbations, check_run_inputs
 from .scenario import Scenario, implausible_inputs
+from .sumo_config import run_source, without_options
 from .warm_state import resolve_warm_state, warm_state_cache_dir
 
 __all__ = ["RunResult", "apply_perturbations", "build_parser", "build_wind_source", "build_zones",
@@ -307,6 +308,7 @@ def _sumo_command(scenario: Scenario, backend: str, state: Path | None, fcd_outp
         del args[i:i + 2]
     if fcd_output is not None:
         # posLat is not among FCD's default attributes (SUMO 1.28): name it
+        args = without_options(args, "--fcd-output", "--fcd-output.attributes")  # a .sumocfg's own FCD is replaced
         args += ["--fcd-output", str(fcd_output), "--fcd-output.attributes", "x,y,angle,speed,pos,lane,posLat"]
     return args
 
@@ -452,7 +454,13 @@ def build_parser() -> argparse.ArgumentParser:
     argparse.ArgumentParser
     """
     p = argparse.ArgumentParser(prog="crosswind run", description="Run one coupled SUMO scenario.")
-    p.add_argument("scenario", help="scenario TOML (e.g. sumo_nets/expressway/scenario.toml)")
+    p.add_argument("scenario", nargs="?", help="scenario TOML (e.g. sumo_nets/expressway/scenario.toml); or "
+                   "--sumo-config with --site")
+    p.add_argument("--sumo-config", metavar="CFG", help="a SUMO configuration (.sumocfg): its network, routes, "
+                   "additional files and options (coupling.sumo_config); needs --site")
+    p.add_argument("--site", metavar="SITE", help="the site file of --sumo-config's network (crosswind make-site)")
+    p.add_argument("--warmup", type=float, metavar="SECONDS", help="plain SUMO before the coupled run, not "
+                   "counted (default: the scenario's demand.warmup_s; none for --sumo-config)")
     p.add_argument("--out", required=True, help="output folder (created; one with another run's results "
                    "needs --overwrite)")
     p.add_argument("--overwrite", action="store_true", help="replace another run's results in --out")
@@ -506,7 +514,8 @@ def main(argv: list[str] | None = None) -> int:
         with warnings.catch_warnings():  # said at once, in the CLI's words (an implausible U10, ...)
             warnings.simplefilter("always", ImplausibleInputWarning)
             warnings.showwarning = _print_warning
-            res = run_scenario(args.scenario, args.out, end_s=args.end, seed=args.seed, mode=args.mode,
+            source = run_source(args.scenario, args.sumo_config, args.site, args.warmup)  # issue 11
+            res = run_scenario(source, args.out, end_s=args.end, seed=args.seed, mode=args.mode,
                                wind_speed_mps=args.wind_speed, wind_direction_deg=args.wind_direction,
                                load_state=args.load_state, save_state=args.save_state, backend=args.backend,
                                fcd_output=args.fcd_output, progress=not args.no_progress, overwrite=args.overwrite)

@@ -8,7 +8,7 @@ names the file, the field, the value and what is allowed. Paths are relative to 
 Layout (see ``sumo_nets/expressway/scenario.toml`` for a complete example)::
 
     [scenario]  name, seed (SUMO's --seed and the base of every derived seed), begin_s, end_s, mode
-    [network]   net_file, site_file, additional_files
+    [network]   net_file, site_file, additional_files; or sumo_config (a user's .sumocfg: coupling.sumo_config)
     [demand]    route_files, warmup_s, scale, vehicle_mix (a table vtype -> share, or a level name of the
                 network's demand file: replaces the level's mix of build-nets' NET.LEVEL.rou.xml)
     [wind]      speed_mps (U10), direction_deg (from, clockwise from north), turbulence_intensity, seed
@@ -22,6 +22,7 @@ Layout (see ``sumo_nets/expressway/scenario.toml`` for a complete example)::
     [policy]    anemometer, averaging_s, lag_s, [[policy.speed_limit]], [[policy.ban]], [policy.closure]
     [sumo]      SUMO options pinned for every run (step-length, time-to-teleport, collision.action, ...)
     [sumo.interactive]  options added in interactive mode only (lateral-resolution)
+    [vehicles]  by_vtype, by_vclass: tables vType id / SUMO vClass -> crosswind class (coupling.vclass)
 """
 from __future__ import annotations
 
@@ -43,7 +44,9 @@ from ..seeds import derive_seed
 from .demand_check import check_vehicle_mix, check_vtype_classes
 from .offset import MODES
 from .rules import Ban, Closure, Policy, SpeedLimit
+from .sumo_config import config_route_files, config_sumo_tables, network_from_sumo_config
 from .sumo_options import DEFAULT_INTERACTIVE_OPTIONS, DEFAULT_SUMO_OPTIONS, sumo_tables
+from .vclass import check_vehicle_tables
 
 @dataclass(frozen=True)
 class WindConfig:
@@ -145,6 +148,7 @@ class Scenario:
     sumo_options: tuple[tuple[str, Any], ...] = tuple(DEFAULT_SUMO_OPTIONS.items())
     interactive_options: tuple[tuple[str, Any], ...] = tuple(DEFAULT_INTERACTIVE_OPTIONS.items())
     vtype_classes: tuple[tuple[str, str], ...] = field(default=(), compare=False)
+    sumo_config: Path | None = None  # network.sumo_config: the user's .sumocfg its files come from
 
     @property
     def wind_seed(self) -> int:
@@ -259,10 +263,10 @@ def load_scenario(path_or_dict, *, base_dir: Path | None = None) -> Scenario:
 
 
 _SECTIONS = {"scenario", "network", "demand", "wind", "zones", "events", "policy", "sumo", "drivers", "road",
-             "physics", "site"}
+             "physics", "site", "vehicles"}
 _KEYS = {
     "scenario": {"name", "seed", "begin_s", "end_s", "mode"},
-    "network": {"net_file", "site_file", "additional_files"},
+    "network": {"net_file", "site_file", "additional_files", "sumo_config"},
     "demand": {"route_files", "warmup_s", "scale", "vehicle_mix"},
     "wind": {"speed_mps", "direction_deg", "turbulence_intensity", "seed"},
     "zones": {"activation_gust_mps", "hysteresis_mps", "run_in_m"},
@@ -271,6 +275,7 @@ _KEYS = {
     "road": {"friction_coefficient"},
     "physics": {"aero_coefficient_scale"},
     "site": {"shelter_factor_scale"},
+    "vehicles": {"by_vtype", "by_vclass"},
 }
 _POLICY_KEYS = {"anemometer", "reading", "averaging_s", "lag_s", "speed_limit", "ban", "closure"}
 #: allowed ranges of the perturbation factors (sensitivity studies): 0 switches the wind's loads (or the
@@ -294,19 +299,25 @@ def _build(raw: dict, file: Path | None, base: Path) -> Scenario:
     for section, keys in _KEYS.items():
         check_keys(tables[section], keys, section, file)
     network = _network(tables["network"], file, base)
+    cfg = network.pop("config", None)  # a user's .sumocfg (issue 11): its files, defaults and options
     dem = tables["demand"]
-    route_files = tuple(file_list(dem, "demand.route_files", base, file, required=True))
-    run = _run_section(tables["scenario"], file)
-    demand = dict(warmup_s=number(dem, "demand.warmup_s", file, default=300.0, lo=0.0),
-                  demand_scale=number(dem, "demand.scale", file, default=1.0, lo=0.01, hi=10.0))
+    route_files = config_route_files(cfg, dem, file) if cfg else tuple(file_list(dem, "demand.route_files", base,
+                                                                                 file, required=True))
+    given = cfg.defaults if cfg else {}
+    run = _run_section({**{k: v for k, v in given.items() if k != "demand_scale"}, **tables["scenario"]}, file)
+    demand = dict(warmup_s=number(dem, "demand.warmup_s", file, default=0.0 if cfg else 300.0, lo=0.0),
+                  demand_scale=number(dem, "demand.scale", file, default=given.get("demand_scale", 1.0), lo=0.01,
+                                      hi=10.0))
     drivers = _drivers(tables["drivers"], file)
     perturbations = _perturbations(tables, file)
     wind = _wind(tables["wind"], file)
     zones = _zones(tables["zones"], file)
     near_miss = number(tables["events"], "events.near_miss_gap_m", file, default=0.6, lo=0.0, hi=5.0)
     policy = _policy(tables["policy"], file)
-    sumo_opts, inter_opts = sumo_tables(tables["sumo"], file)
-    vtype_classes = check_vtype_classes(route_files, file)
+    sumo_opts, inter_opts = config_sumo_tables(tables["sumo"], cfg, file) if cfg else sumo_tables(tables["sumo"], file)
+    by_vtype, by_vclass = check_vehicle_tables(tables["vehicles"], file)
+    vtype_classes = check_vtype_classes((*route_files, *network["additional_files"]), file, by_vtype=by_vtype,
+                                        by_vclass=by_vclass)
     vehicle_mix = ()
     if "vehicle_mix" in dem:
         vehicle_mix = check_vehicle_mix(dem["vehicle_mix"], route_files, dict(vtype_classes), file)
@@ -348,8 +359,10 @@ def xml_root(path: Path) -> str:
 def _network(net: dict, file, base: Path) -> dict:
     """``[network]``: the network file (required, a SUMO network: XML with a ``<net>`` root), the site file
     and additional files."""
+    if "sumo_config" in net:
+        return network_from_sumo_config(net, file, base)
     if "net_file" not in net:
-        raise ConfigError("network.net_file", None, "a file path (required)", file=file)
+        raise ConfigError("network.net_file", None, "a file path (required; or network.sumo_config)", file=file)
     site = existing_file(net["site_file"], "network.site_file", base, file) if "site_file" in net else None
     net_file = existing_file(net["net_file"], "network.net_file", base, file)
     try:
@@ -360,7 +373,7 @@ def _network(net: dict, file, base: Path) -> dict:
     if root != "net":
         raise ConfigError("network.net_file", net["net_file"], f"a SUMO network file, XML with a <net> root (its root "
                           f"is <{root}>)", file=file)
-    return dict(net_file=net_file, site_file=site,
+    return dict(net_file=net_file, site_file=site, sumo_config=None,
                 additional_files=tuple(file_list(net, "network.additional_files", base, file)))
 
 

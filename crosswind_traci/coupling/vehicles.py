@@ -1,8 +1,9 @@
 """What the coupling knows of a vehicle when it enters a gust zone: its vType's class and size, its driver.
 
 - :class:`VehicleTypes`: a SUMO vType's crosswind class (its ``crosswind.class`` parameter,
-  :data:`CLASS_PARAM`) and its length, width and height, read from SUMO once per vType; the run's classes
-  get integer codes in the order they first appear.
+  :data:`CLASS_PARAM`, else its vClass's default: :mod:`~crosswind_traci.coupling.vclass`) and the class's
+  length, width and height, read once per vType; the run's classes get integer codes in the order they
+  first appear.
 - :class:`Drivers`: each vehicle's driver, drawn from the driver population with the seed
   ``derive_seed(run_seed, vehicle_id)`` (docs/glossary.md, "Randomness": never from the order of events).
 """
@@ -10,7 +11,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import ConfigError
 from ..physics.driver import DriverPopulation
 from ..seeds import derive_seed
 from .local_mean import MAX_CLASSES
@@ -63,23 +63,24 @@ class VehicleTypes:
         Raises
         ------
         ConfigError
-            The vType names no crosswind class.
+            The vType has no crosswind class (the message lists the valid classes).
         """
         info = self._cache.get(type_id)
         if info is None:
             vt = self.traci.vehicletype
-            cls = self.vtype_classes.get(type_id) or vt.getParameter(type_id, CLASS_PARAM)
-            if not cls:
-                raise ConfigError(f"vType[{type_id}].param[{CLASS_PARAM}]", None,
-                                  "a crosswind vehicle class for every vType that enters a gust zone")
+            # issue 11: the class by coupling.vclass's rules (the vClass default last); its dimensions are the
+            # coupling's one geometry (the scenario checks SUMO's against them before SUMO starts)
+            from .vclass import class_geometry, crosswind_class
+            cls = self.vtype_classes.get(type_id) or crosswind_class(
+                type_id, vt.getParameter(type_id, CLASS_PARAM), vt.getVehicleClass(type_id))
+            length, width, height = class_geometry(cls)
             if cls not in self.class_names:
                 if len(self.class_names) >= MAX_CLASSES:
                     raise ValueError(f"more than {MAX_CLASSES} crosswind classes in one run")
                 self.class_names.append(cls)
                 if self._on_new_class is not None:
-                    self._on_new_class(float(vt.getHeight(type_id)))
-            info = (self.class_names.index(cls), float(vt.getLength(type_id)), float(vt.getWidth(type_id)),
-                    float(vt.getHeight(type_id)))
+                    self._on_new_class(height)
+            info = (self.class_names.index(cls), length, width, height)
             self._cache[type_id] = info
         return info
 

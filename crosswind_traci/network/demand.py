@@ -479,12 +479,13 @@ def write_route_files(demand_file: str | Path, out_dir: str | Path, log=print) -
     return out
 
 
-def check_vtype_dimensions(route_file: str | Path, class_dir: Path | None = None) -> list[str]:
+def check_vtype_dimensions(route_file: str | Path, class_dir: Path | None = None, *, classes: dict | None = None,
+                           given_only: bool = False) -> list[str]:
     """Check that every vType of a route (or additional) file agrees with its vehicle class file.
 
-    Each vType must carry ``<param key="crosswind.class">`` naming a class; its ``length``, ``width`` and
-    ``height`` must equal the class file's ``length_m``, ``width_m``, ``height_m`` within 1 mm. A class
-    whose file does not exist yet is skipped with a :class:`MissingClassFile` warning.
+    Each vType must carry ``<param key="crosswind.class">`` naming a class (or be in ``classes``); its
+    ``length``, ``width`` and ``height`` must equal the class file's ``length_m``, ``width_m``, ``height_m``
+    within 1 mm. A class whose file does not exist yet is skipped with a :class:`MissingClassFile` warning.
 
     Parameters
     ----------
@@ -492,6 +493,12 @@ def check_vtype_dimensions(route_file: str | Path, class_dir: Path | None = None
         A route (or additional) file.
     class_dir : Path, optional
         Folder of the vehicle class files (default :data:`CLASS_DIR`).
+    classes : dict, optional
+        vType id -> class, for vTypes whose class is decided elsewhere (a SUMO vClass default, a
+        scenario's table: crosswind_traci.coupling.vclass); it replaces the vType's parameter.
+    given_only : bool
+        Check only the dimensions the vType sets (the others are SUMO's vClass defaults, which the
+        coupling does not use).
 
     Returns
     -------
@@ -509,7 +516,7 @@ def check_vtype_dimensions(route_file: str | Path, class_dir: Path | None = None
     for vt in root.iter("vType"):
         vid = vt.get("id")
         params = {p.get("key"): p.get("value") for p in vt.iter("param")}
-        cls = params.get("crosswind.class")
+        cls = (classes or {}).get(vid) or params.get("crosswind.class")
         if not cls:
             raise ConfigError(f"vType[{vid}].param[crosswind.class]", None,
                               "the crosswind vehicle class this vType maps to", route_file)
@@ -520,9 +527,13 @@ def check_vtype_dimensions(route_file: str | Path, class_dir: Path | None = None
             continue
         for dim in DIMENSIONS:
             raw = vt.get(dim)
+            if raw is None and given_only:
+                continue
             value = float(raw) if raw is not None else None
             if value is None or abs(value - dims[dim]) > DIMENSION_TOLERANCE_M:
                 raise ConfigError(f"vType[{vid}].{dim}", value,
-                                  f"{dims[dim]:g} m, the {dim}_m of class file {cls}.toml", route_file)
+                                  f"{dims[dim]:g} m, the {dim}_m of class file {cls}.toml (the physics and the "
+                                  f"protrusions use the class's dimensions: set {dim}=\"{dims[dim]:g}\", leave it "
+                                  "out, or name the class that fits with crosswind.class)", route_file)
         checked.append(vid)
     return checked

@@ -32,7 +32,7 @@ def build_straight_net(directory: Path, *, length_m: float = 2000.0, lanes: int 
 
 def write_routes(path: Path, vehicles: list[dict], *, vtype_extra: str = "") -> Path:
     """A route file on edge ``e`` with one vType ``car`` (sigma 0, speedDev 0: the speed holds)."""
-    rows = [f'<routes><vType id="car" sigma="0" speedDev="0" length="4.5" width="1.7" {vtype_extra}>'
+    rows = [f'<routes><vType id="car" sigma="0" speedDev="0" length="4.0" width="1.7" {vtype_extra}>'
             '<param key="crosswind.class" value="compact_car"/></vType>',
             '<route id="r" edges="e"/>']
     for v in vehicles:

@@ -123,11 +123,12 @@ def test_plugin_left_hand_sign_and_protrusion_and_conflict(straight_nets, tmp_pa
     np.testing.assert_array_equal(t0, t1)
     np.testing.assert_allclose(y0, y1, atol=1e-12)
     yaw = np.diff(y0, prepend=0.0) / 0.1 / 27.78  # the stub's yaw; both at the net's limit (sigma 0)
-    h = 0.5 * 1.7 * np.cos(yaw) + 0.5 * 4.5 * np.abs(np.sin(yaw))
+    length = 4.0  # compact_car's: the class's dimensions are the coupling's one geometry (coupling.vclass)
+    h = 0.5 * 1.7 * np.cos(yaw) + 0.5 * length * np.abs(np.sin(yaw))
     protruding = np.abs(y0) + h - 3.6 / 2 > 0.0
     assert protruding.any()
     expected_gap = float(np.min((3.6 - 2.0 * h)[protruding]))
-    assert 3.6 - 1.7 - 4.5 * np.abs(yaw).max() < expected_gap < 3.6 - 1.7
+    assert 3.6 - 1.7 - length * np.abs(yaw).max() < expected_gap < 3.6 - 1.7
     assert conf[0]["min_lateral_gap_m"] == pytest.approx(expected_gap, abs=1e-6)
     assert conf[0]["conflict_kind"] == "proximity"
     assert np.isinf(conf[0]["lateral_ttc_s"])  # the same lateral speed: never closing

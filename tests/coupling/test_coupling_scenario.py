@@ -81,20 +81,21 @@ def test_bad_input_names_file_field_and_value(scenario_dir, patch, field):
     assert str(path) in str(info.value) or info.value.file is not None
 
 
-def test_vtype_without_crosswind_class_is_refused(scenario_dir):
+def test_vtype_without_a_class_for_its_vclass_is_refused_listing_the_classes(scenario_dir):
     (scenario_dir / "demand.rou.xml").write_text(
-        '<routes><vType id="bare" length="4.5"/><route id="r" edges="e"/>'
-        '<vehicle id="v0" type="bare" route="r" depart="0"/></routes>')
+        '<routes><vType id="bike" vClass="motorcycle"/><route id="r" edges="e"/>'
+        '<vehicle id="v0" type="bike" route="r" depart="0"/></routes>')
     with pytest.raises(ConfigError) as info:
         load_scenario(_write(scenario_dir, BASE))
-    assert "crosswind.class" in info.value.field and info.value.file.endswith("demand.rou.xml")
+    assert info.value.field == "vType[bike].vClass" and info.value.file.endswith("demand.rou.xml")
+    assert "compact_car (4 x 1.7 x 1.45 m)" in info.value.allowed and "truck -> box_truck_empty" in info.value.allowed
 
 
-def test_vehicle_with_default_type_is_refused(scenario_dir):
+def test_vehicle_with_default_type_is_a_passenger_car(scenario_dir):
     (scenario_dir / "demand.rou.xml").write_text('<routes><route id="r" edges="e"/>'
                                                  '<vehicle id="v0" route="r" depart="0"/></routes>')
-    with pytest.raises(ConfigError, match="DEFAULT_VEHTYPE"):
-        load_scenario(_write(scenario_dir, BASE))
+    sc = load_scenario(_write(scenario_dir, BASE))
+    assert dict(sc.vtype_classes) == {"DEFAULT_VEHTYPE": "compact_car"}
 
 
 def test_study_keys_demand_scale_drivers_and_road(scenario_dir):
