@@ -32,6 +32,8 @@ EVENT_COLUMNS = (
     "beyond", "start_time_s", "end_time_s", "duration_s", "chainage_m", "peak_excursion_m", "peak_ltr",
     "other_vehicle", "min_lateral_gap_m", "lateral_ttc_s", "conflict_kind", "local_mean_mps",
     "local_gust_mps", "anemometer_mean_mps", "mode", "unmitigated_upper_bound",
+    # issue 11: where the event opened, as SUMO says it (coupling.sumo_outputs.event_place)
+    "edge", "lane", "pos_m", "x_m", "y_m", "lon_deg", "lat_deg",
 )
 
 EVENT_TYPES = ("protrusion", "conflict", "lift_off", "lift_off_warning", "sideslip")

@@ -1,6 +1,7 @@
 """A run's output folder DIR and its outputs as one set: nothing lost, nothing mixed.
 
-The set is ``events.parquet``, ``exposure.parquet``, ``conflicts.xml`` and ``run.json``; ``run.json``'s
+The set is ``events.parquet``, ``exposure.parquet``, ``conflicts.xml``, ``zones.add.xml``, ``events.add.xml``
+and ``run.json``; ``run.json``'s
 ``complete`` says whether the others are this run's whole set.
 
 - :func:`prepare_out_dir`: ``--out`` is a folder this process can write to (not a file, not below one, not
@@ -35,7 +36,7 @@ import numpy as np
 from ..errors import ConfigError, StorageError
 
 #: a run's output set, ``run.json`` last
-OUTPUT_FILES = ("events.parquet", "exposure.parquet", "conflicts.xml", "run.json")
+OUTPUT_FILES = ("events.parquet", "exposure.parquet", "conflicts.xml", "zones.add.xml", "events.add.xml", "run.json")
 RESERVE_NAME = ".crosswind-run.reserve"
 RESERVE_BYTES = 256 * 1024
 #: the reason ``run.json`` gives while the run goes on (and keeps after a SIGKILL or a power loss)

@@ -4,21 +4,21 @@
 - ``exposure.parquet``: vehicle-km and passages by class, zone, direction, feature kind and wind bin;
 - ``run.json``: every input (with its digest), seeds, SUMO options, package versions, timings, counts,
   ``complete`` and, when false, the ``reason``;
-- ``conflicts.xml``: an SSM-like XML log of the conflicts (SUMO's SSM device ignores lateral conflicts
-  with neighbouring lanes' traffic: this log fills that gap; naming ``device.ssm.*`` -> ``crosswind.*``).
+- ``conflicts.xml``: the conflicts in the SSM device's shape and naming, each measure with its time,
+  position and speeds (SUMO's SSM device ignores lateral conflicts with neighbouring lanes' traffic: this
+  log fills that gap; :mod:`~crosswind_traci.coupling.sumo_outputs`);
+- ``zones.add.xml`` and ``events.add.xml``: the zones the run used and a POI per event, for sumo-gui.
 
 In fast mode no SUMO neighbour reacts to a protruding vehicle, so every conflict is an *unmitigated upper
 bound*: the events table says so per row (``unmitigated_upper_bound``) and in its file metadata, the XML
 log in its root element, and run.json in ``notes``.
 
-The four files are one set (:mod:`~crosswind_traci.coupling.output_set`): written under temporary names and
+The files are one set (:mod:`~crosswind_traci.coupling.output_set`): written under temporary names and
 renamed into place together, run.json last.
 """
 from __future__ import annotations
 
-import math
 import os
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pandas as pd
@@ -27,6 +27,7 @@ import pyarrow.parquet as pq
 
 from .events import EVENT_COLUMNS
 from .output_set import OutputSet, package_versions, run_json_text
+from .sumo_outputs import SumoOutputs, write_ssm_log
 
 __all__ = ["COUNTED_EVENT_TYPES", "EXPOSURE_COLUMNS", "event_counts", "events_frame", "exposure_frame", "mode_note",
            "package_versions", "write_conflicts_xml", "write_outputs", "write_parquet", "write_run_json"]
@@ -57,7 +58,7 @@ def mode_note(mode: str) -> str:
 
 
 _STR_COLS = {"run_id", "vehicle_id", "vehicle_class", "event_type", "direction", "zone", "feature_kind", "side",
-             "beyond", "other_vehicle", "conflict_kind", "mode"}
+             "beyond", "other_vehicle", "conflict_kind", "mode", "edge", "lane"}
 
 
 def events_frame(rows: list[dict]) -> pd.DataFrame:
@@ -135,7 +136,8 @@ def _write_parquet(df: pd.DataFrame, path: Path, metadata: dict[str, str]) -> No
 
 
 def write_conflicts_xml(events: pd.DataFrame, path: Path, mode: str, run_id: str) -> None:
-    """An SSM-like log (SUMO's ``<SSMLog><conflict ...>`` shape) of the conflict events, written atomically.
+    """The SSM-shaped log (SUMO's ``<SSMLog><conflict ...>``) of the conflict events, without their series
+    (:func:`~crosswind_traci.coupling.sumo_outputs.write_ssm_log`), written atomically.
 
     Parameters
     ----------
@@ -154,37 +156,7 @@ def write_conflicts_xml(events: pd.DataFrame, path: Path, mode: str, run_id: str
 
 
 def _write_conflicts_xml(events: pd.DataFrame, path: Path, mode: str, run_id: str) -> None:
-    root = ET.Element("SSMLog", {"generator": "crosswind_traci", "run": run_id, "mode": mode,
-                                 "unmitigatedUpperBound": "true" if mode == "fast" else "false",
-                                 "note": mode_note(mode)})
-    conf = events[events["event_type"] == "conflict"] if len(events) else events
-    for r in conf.itertuples(index=False):
-        c = ET.SubElement(root, "conflict", {"begin": _f(r.start_time_s), "end": _f(r.end_time_s),
-                                             "ego": str(r.vehicle_id), "foe": str(r.other_vehicle),
-                                             "type": "crosswind.lateral"})
-        ET.SubElement(c, "crosswind.egoClass", {"value": str(r.vehicle_class)})
-        ET.SubElement(c, "crosswind.side", {"value": str(r.side), "direction": str(r.direction),
-                                            "zone": str(r.zone), "featureKind": str(r.feature_kind)})
-        ET.SubElement(c, "crosswind.minLateralGap", {"value": _f(r.min_lateral_gap_m)})
-        ET.SubElement(c, "crosswind.lateralTTC", {"value": _f(r.lateral_ttc_s)})
-        ET.SubElement(c, "crosswind.kind", {"value": str(r.conflict_kind)})
-        ET.SubElement(c, "crosswind.peakExcursion", {"value": _f(r.peak_excursion_m),
-                                                     "chainage": _f(r.chainage_m)})
-        ET.SubElement(c, "crosswind.wind", {"localMean": _f(r.local_mean_mps), "localGust": _f(r.local_gust_mps)})
-    ET.indent(root)
-    ET.ElementTree(root).write(path, encoding="utf-8", xml_declaration=True)
-
-
-def _f(v) -> str:
-    try:
-        x = float(v)
-    except (TypeError, ValueError):
-        return ""
-    if math.isinf(x):
-        return "INF"
-    if math.isnan(x):
-        return ""
-    return f"{x:.6g}"
+    write_ssm_log(events, path, mode, run_id, None, mode_note(mode))  # the shape: coupling.sumo_outputs
 
 
 def write_run_json(path: Path, info: dict) -> None:
@@ -223,8 +195,8 @@ def event_counts(events: pd.DataFrame) -> dict[str, int]:
 
 
 def write_outputs(out_dir: Path, *, run_id: str, mode: str, event_rows, exposure_rows, info: dict,
-                  output_set: OutputSet | None = None) -> dict:
-    """Write the four outputs as one set (:class:`~crosswind_traci.coupling.output_set.OutputSet`): each
+                  output_set: OutputSet | None = None, sumo=None) -> dict:
+    """Write the outputs as one set (:class:`~crosswind_traci.coupling.output_set.OutputSet`): each
     under a temporary name, then renamed into place, run.json last.
 
     Parameters
@@ -242,11 +214,14 @@ def write_outputs(out_dir: Path, *, run_id: str, mode: str, event_rows, exposure
         updated in place, so that the caller's record says what run.json says.
     output_set : OutputSet, optional
         The run's output set (started by the run); default: a new one for ``out_dir``.
+    sumo : SumoOutputs, optional
+        The SUMO-native files (:mod:`~crosswind_traci.coupling.sumo_outputs`): the SSM-shaped conflicts.xml
+        with its measures, zones.add.xml and events.add.xml (default: for a run without a coupling).
 
     Returns
     -------
     dict
-        The paths of ``events``, ``exposure``, ``conflicts`` and ``run``.
+        The paths of ``events``, ``exposure``, ``conflicts``, ``zones``, ``event_pois`` and ``run``.
 
     Raises
     ------
@@ -264,7 +239,8 @@ def write_outputs(out_dir: Path, *, run_id: str, mode: str, event_rows, exposure
     info["counts"] = {**info.get("counts", {}), **event_counts(ev)}
     writers = {"events.parquet": lambda p: _write_parquet(ev, p, meta),
                "exposure.parquet": lambda p: _write_parquet(ex, p, meta),
-               "conflicts.xml": lambda p: _write_conflicts_xml(ev, p, mode, run_id)}
+               **(sumo or SumoOutputs()).writers(ev, mode, run_id, mode_note(mode))}  # issue 11
     written = (output_set or OutputSet(out_dir)).commit(writers, info)
     return {"events": written["events.parquet"], "exposure": written["exposure.parquet"],
-            "conflicts": written["conflicts.xml"], "run": written["run.json"]}
+            "conflicts": written["conflicts.xml"], "zones": written["zones.add.xml"],
+            "event_pois": written["events.add.xml"], "run": written["run.json"]}

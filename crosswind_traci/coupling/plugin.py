@@ -54,6 +54,7 @@ from .local_mean import LocalMeanTables
 from .offset import (MODES, apply_lateral_offset, interactive_lane_change_mode, network_is_lefthand,
                      posLat_sign, relative_wind_angle_deg)
 from .slots import SlotArrays
+from .sumo_outputs import ConflictMeasures, event_place
 from .vehicles import Drivers, VehicleTypes
 from .zones import ZoneEdges, ZoneMap
 
@@ -199,6 +200,9 @@ class CrosswindCoupling:
         self._exposure = ExposureTable(len(self.zone_map.zones), len(self._labels.names))
         self.timings = StepTimings()
         self.offset_log: list[tuple[float, str, float]] | None = None
+        # issue 11: events located on SUMO's edges / lanes (lon, lat on a projected net); conflicts' series
+        self._geo_referenced = bool(site is not None and site.geo.has_projection)
+        self.conflict_measures = ConflictMeasures(traci_module)
 
     # ------------------------------------------------------------------ helpers
     def _prepare_classes(self):
@@ -506,7 +510,7 @@ class CrosswindCoupling:
                         feature_kind=self._labels.names[int(self._labels.codes([cw], [ch])[0])], chainage_m=ch,
                         local_mean_mps=float(self._means.at(self._s.cw[[s]], self._s.cls[[s]], self._s.chainage_m[[s]], t_s)[0]),
                         local_gust_mps=float(local_gust(np.array([cw]), np.array([ch]), np.array([hh]), t_s)[0]),
-                        anemometer_mean_mps=anem_cache[0])
+                        anemometer_mean_mps=anem_cache[0], **event_place(self.traci, vids[k], self._geo_referenced))
 
         bl, br = beyond_marking_codes(self._s.lane[slots], self._ze.lane_count[edge], self.lefthand)
         ev = self.events
@@ -514,8 +518,9 @@ class CrosswindCoupling:
         ev.update_flags(t_s, "lift_off", ltr >= LIFT_OFF_LTR, ltr, vids, info, "peak_ltr")
         ev.update_flags(t_s, "lift_off_warning", warn, ltr, vids, info, "peak_ltr")
         ev.update_flags(t_s, "sideslip", slip, ltr, vids, info, "peak_ltr")
-        ev.update_conflicts(t_s, self._conflict_pairs(now, bl, br, slots, half_width, exc_l, exc_r, polled), vids,
-                            info)
+        pairs = self._conflict_pairs(now, bl, br, slots, half_width, exc_l, exc_r, polled)
+        ev.update_conflicts(t_s, pairs, vids, info)
+        self.conflict_measures.add(t_s, pairs, vids)  # issue 11: conflicts.xml's spans and measures
 
     def _conflict_pairs(self, now, bl, br, slots, half_width, exc_l, exc_r, polled: _Polled):
         """(row, side, other, lateral gap, lateral TTC, excursion) for each protrusion into an adjacent lane

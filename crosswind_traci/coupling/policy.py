@@ -24,10 +24,11 @@ from __future__ import annotations
 
 import math
 
+from ..errors import ConfigError
 from ..network.netxml import read_network_geometry
 from ._traci_calls import sumo_errors
 from .rules import Closure, Policy, RuleState, operator_reading
-from .vehicles import CLASS_PARAM
+from .vclass import running_vtype
 
 
 class PolicyController:
@@ -169,7 +170,10 @@ class PolicyController:
         t = self.traci.vehicle.getTypeID(vid)
         cls = self.vtype_classes.get(t)
         if cls is None:
-            cls = self.traci.vehicletype.getParameter(t, CLASS_PARAM)
+            try:  # issue 11: the vClass default when the vType names no class (coupling.vclass)
+                cls = running_vtype(self.traci, t)[0]
+            except ConfigError:  # no class: no ban applies to it
+                cls = ""
             self.vtype_classes[t] = cls
         return cls
 

@@ -434,8 +434,10 @@ def write_outputs_for(out_dir, run_id, mode, coupling, info, output_set=None):
 
     events = coupling.events.rows if coupling is not None else []
     exposure = coupling.exposure_rows() if coupling is not None else []
+    from .sumo_outputs import SumoOutputs
+
     return write_outputs(out_dir, run_id=run_id, mode=mode, event_rows=events, exposure_rows=exposure, info=info,
-                         output_set=output_set)
+                         output_set=output_set, sumo=SumoOutputs.of(coupling))
 
 
 def _progress(enabled: bool, total: float):

@@ -29,7 +29,7 @@ from ..physics.classes import vehicle_classes
 from .vehicles import CLASS_PARAM
 
 __all__ = ["CLASS_PARAM", "SUMO_DEFAULT_VTYPES", "VCLASS_DEFAULTS", "class_geometry", "classes_text",
-           "crosswind_class", "default_class"]
+           "crosswind_class", "default_class", "running_vtype"]
 
 #: SUMO vClass -> crosswind class, the documented default (docs/coupling.md, "Vehicle classes"). Why each:
 #: - passenger-like vClasses (passenger, private, taxi, evehicle, hov, vip, authority): the compact car,
@@ -183,3 +183,36 @@ def check_vehicle_tables(table: dict, file) -> tuple[dict, dict]:
                 raise ConfigError(f"vehicles.{key}.{name}", cls, classes_text(), file=file)
         out.append(dict(value))
     return out[0], out[1]
+
+
+def running_vtype(traci_module, type_id: str, known_class: str | None = None) -> tuple[str, float, float, float]:
+    """A running simulation's vType as the coupling sees it: its class (``known_class``, else its
+    ``crosswind.class`` parameter, else its vClass's default) and the class's dimensions; a class without a
+    class file (a caller's own fleet's) keeps SUMO's dimensions.
+
+    Parameters
+    ----------
+    traci_module : module
+        ``libsumo`` or ``traci`` (started).
+    type_id : str
+        The vType.
+    known_class : str, optional
+        Its class when known beforehand (the scenario's check of the route files).
+
+    Returns
+    -------
+    tuple
+        (class, length [m], width [m], height [m]).
+
+    Raises
+    ------
+    ConfigError
+        No class for the vType (its vClass has no default); the message lists the valid classes.
+    """
+    vt = traci_module.vehicletype
+    cls = known_class or vt.getParameter(type_id, CLASS_PARAM) or default_class(vt.getVehicleClass(type_id),
+                                                                                vtype_id=type_id)
+    dims = class_dimensions(cls)
+    if dims is None:
+        return cls, float(vt.getLength(type_id)), float(vt.getWidth(type_id)), float(vt.getHeight(type_id))
+    return cls, dims["length"], dims["width"], dims["height"]

@@ -67,13 +67,10 @@ class VehicleTypes:
         """
         info = self._cache.get(type_id)
         if info is None:
-            vt = self.traci.vehicletype
             # issue 11: the class by coupling.vclass's rules (the vClass default last); its dimensions are the
             # coupling's one geometry (the scenario checks SUMO's against them before SUMO starts)
-            from .vclass import class_geometry, crosswind_class
-            cls = self.vtype_classes.get(type_id) or crosswind_class(
-                type_id, vt.getParameter(type_id, CLASS_PARAM), vt.getVehicleClass(type_id))
-            length, width, height = class_geometry(cls)
+            from .vclass import running_vtype
+            cls, length, width, height = running_vtype(self.traci, type_id, self.vtype_classes.get(type_id))
             if cls not in self.class_names:
                 if len(self.class_names) >= MAX_CLASSES:
                     raise ValueError(f"more than {MAX_CLASSES} crosswind classes in one run")
