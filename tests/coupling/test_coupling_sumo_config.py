@@ -3,6 +3,8 @@ The configuration checks run ``sumo --save-template`` (the option names); no sim
 .sumocfg is tests/coupling/test_coupling_byo.py."""
 from __future__ import annotations
 
+import os
+
 import pytest
 
 from coupling_helpers import build_straight_net
@@ -123,3 +125,19 @@ def test_a_vtype_whose_dimensions_contradict_its_class_is_refused(folder, tmp_pa
         load_scenario({"network": {"net_file": str(folder / "n.net.xml")}, "vehicles": {"by_vtype": {"car": "suv"}},
                        "demand": {"route_files": [str(tmp_path / "r.rou.xml")]}})
     assert info.value.field == "vehicles.by_vtype.car" and "compact_car" in info.value.allowed
+
+
+def test_a_scenario_file_names_its_config_relative_to_itself(folder, tmp_path):
+    cfg = _cfg(folder)
+    (tmp_path / "s.toml").write_text(f'[network]\nsumo_config = "{os.path.relpath(cfg, tmp_path)}"\n'
+                                     '[demand]\nwarmup_s = 5.0\n')
+    sc = load_scenario(tmp_path / "s.toml")
+    assert sc.sumo_config == cfg and sc.net_file == folder / "n.net.xml" and sc.warmup_s == 5.0
+    assert sc.to_dict()["sumo_config"] == str(cfg)
+
+
+def test_crosswind_run_names_a_missing_site_and_exits_1(folder, tmp_path, capsys):
+    from crosswind_traci import cli
+
+    assert cli.main(["run", "--sumo-config", str(_cfg(folder)), "--out", str(tmp_path / "o")]) == 1
+    assert "--site" in capsys.readouterr().err and not (tmp_path / "o").exists()
