@@ -43,6 +43,7 @@ docs/coupling.md describes them and the interactive mode's limits.
 """
 from __future__ import annotations
 
+import contextlib
 import itertools
 import time
 from typing import NamedTuple
@@ -63,6 +64,7 @@ from .outline import DEFAULT_MEDIAN_SIDE_WIDTH_M, DEFAULT_SHOULDER_WIDTH_M
 from .slots import SlotArrays
 from .step_events import StepEvents
 from .step_timings import StepTimings
+from .sumo_outputs import ConflictMeasures
 from .vehicles import WIND_HEIGHT_FRACTION, Drivers, VehicleTypes
 from .zones import ZoneEdges, ZoneMap
 
@@ -214,6 +216,8 @@ class CrosswindCoupling:
         self.timings = StepTimings()
         self.offset_log: list[tuple[float, str, float]] | None = None
         self._step_events = StepEvents(self, shoulder_width_m, median_width_m)
+        self._geo_referenced = bool(site is not None and site.geo.has_projection)  # events' lon, lat
+        self.conflict_measures = ConflictMeasures(traci_module)
 
     # ------------------------------------------------------------------ helpers
     def _prepare_classes(self):
@@ -222,13 +226,11 @@ class CrosswindCoupling:
         check covers the class), so that the first vehicle of a class does not pay for it inside the loop.
         A class or driver that fails is left to fail at its first entry, as it would without this."""
         for cls in sorted(set(self.vtype_classes.values())):
-            try:
+            with contextlib.suppress(ConfigError):
                 self.fleet.prepare([cls], [self._drivers.draw(cls, "")])
-            except ConfigError:
-                pass
 
     def enable_offset_log(self):
-        """Record (time [s], vehicle id, offset [m]) of every offset set, in ``offset_log`` (tests, plots)."""
+        """Record (time [s], vehicle id, offset [m]) of every offset set in ``offset_log`` (tests, plots)."""
         self.offset_log = []
 
     @property
@@ -578,7 +580,7 @@ class CrosswindCoupling:
         else:  # SUMO's own (instantaneous) lane change: the wind deviation carries over unchanged
             self.lane_changes["sumo"] += 1
 
-    # ------------------------------------------------------------------ exposure
+    # ------------------------------------------------------------------ exposure, end
     def _expose(self, slots, dist_m, passages, t_s):
         """Add vehicle distance [m] and passages of the given slots to the exposure table."""
         anem = float(self.anemometer(t_s)) if self.anemometer is not None else float("nan")
@@ -586,11 +588,9 @@ class CrosswindCoupling:
                            self._means, self._labels, anem, t_s)
 
     def exposure_rows(self) -> list[dict]:
-        """The exposure table's rows: vehicle-km and passages by class, zone, direction, feature kind and wind
-        bins (:meth:`ExposureTable.rows`)."""
+        """The exposure table's rows by class, zone, direction, feature kind and wind (:meth:`ExposureTable.rows`)."""
         return self._exposure.rows(self._vtypes.class_names, self.zone_map.zones, self._labels.names)
 
-    # ------------------------------------------------------------------ end
     def finish(self) -> None:
         """Close every open event (at the end of the run, or before an error is reported)."""
         try:

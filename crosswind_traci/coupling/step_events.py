@@ -18,6 +18,7 @@ from .conflicts import (adjacent_lane_index, closing_speed_mps, lane_ranges, lat
 from .events import LTR_WARNING_LEVEL, SLIDE_FRACTION, WHEEL_LIFT_LTR, beyond_marking_codes, beyond_name
 from .outline import (DEFAULT_MEDIAN_SIDE_WIDTH_M, DEFAULT_SHOULDER_WIDTH_M, excursions_beyond_markings_m,
                       outline_extents_m, room_beyond_markings_m)
+from .sumo_outputs import event_place
 from .vehicles import WIND_HEIGHT_FRACTION
 
 #: the physics' incident codes -> event types
@@ -76,7 +77,8 @@ class StepEvents:
                     local_mean_mps=float(c._means.at(sa.cw[[s]], sa.cls[[s]], sa.chainage_m[[s]], t_s)[0]),
                     local_gust_mps=float(c.wind.local_gust_at_mps(np.array([cw]), np.array([ch]), np.array([hh]),
                                                                   t_s)[0]),
-                    anemometer_mean_mps=self._anem[1])
+                    anemometer_mean_mps=self._anem[1],
+                    **event_place(c.traci, vid, c._geo_referenced))  # where SUMO has it (issue 11)
 
     # ------------------------------------------------------------------ the step
     def step(self, t_s: float, vids, slots, polled, record: bool = True) -> list[tuple[int, str, float, str]]:
@@ -130,8 +132,9 @@ class StepEvents:
         ev.update_flags(t_s, "ltr_warning", warn, ltr, vids, info, "peak_ltr")
         ev.update_flags(t_s, "wheel_lift", lift, ltr, vids, info, "peak_ltr")
         ev.update_flags(t_s, "sideslip_warning", slide, friction, vids, info, "peak_friction_use")
-        ev.update_conflicts(t_s, self._conflict_pairs(now, bl, br, slots, left, right, exc_l, exc_r, polled),
-                            vids, info)
+        pairs = self._conflict_pairs(now, bl, br, slots, left, right, exc_l, exc_r, polled)
+        ev.update_conflicts(t_s, pairs, vids, info)
+        c.conflict_measures.add(t_s, pairs, vids)  # conflicts.xml's spans and measures (issue 11)
         return out
 
     def physics_incidents(self, slots) -> list[tuple[int, str, float, float]]:

@@ -1,9 +1,9 @@
 """What the coupling knows of a vehicle when it enters a gust zone: its vType's class and size, its driver.
 
 - :class:`VehicleTypes`: a SUMO vType's crosswind class (its ``crosswind.class`` parameter,
-  :data:`CLASS_PARAM`), its length, width and height, read from SUMO once per vType, and the c.g.'s distance
-  behind the front bumper (the class's, as a share of the length); the run's classes get integer codes in
-  the order they first appear.
+  :data:`CLASS_PARAM`, else its vClass's default: :mod:`~crosswind_traci.coupling.vclass`), the class's
+  length, width and height, read once per vType, and the c.g.'s distance behind the front bumper (the
+  class's, as a share of the length); the run's classes get integer codes in the order they first appear.
 - :class:`Drivers`: each vehicle's driver, drawn from the driver population with the seed
   ``derive_seed(run_seed, vehicle_id)`` (docs/glossary.md, "Randomness": never from the order of events).
 """
@@ -104,24 +104,21 @@ class VehicleTypes:
         Raises
         ------
         ConfigError
-            The vType names no crosswind class.
+            The vType has no crosswind class (the message lists the valid classes).
         """
         info = self._cache.get(type_id)
         if info is None:
-            vt = self.traci.vehicletype
-            cls = self.vtype_classes.get(type_id) or vt.getParameter(type_id, CLASS_PARAM)
-            if not cls:
-                raise ConfigError(f"vType[{type_id}].param[{CLASS_PARAM}]", None,
-                                  "a crosswind vehicle class for every vType that enters a gust zone")
+            # issue 11: the class by coupling.vclass's rules (the vClass default last); its dimensions are the
+            # coupling's one geometry (the scenario checks SUMO's against them before SUMO starts)
+            from .vclass import running_vtype
+            cls, length, width, height = running_vtype(self.traci, type_id, self.vtype_classes.get(type_id))
             if cls not in self.class_names:
                 if len(self.class_names) >= MAX_CLASSES:
                     raise ValueError(f"more than {MAX_CLASSES} crosswind classes in one run")
                 self.class_names.append(cls)
                 if self._on_new_class is not None:
-                    self._on_new_class(float(vt.getHeight(type_id)))
-            length = float(vt.getLength(type_id))
-            info = VTypeInfo(self.class_names.index(cls), length, float(vt.getWidth(type_id)),
-                             float(vt.getHeight(type_id)), cg_share_of_length(cls) * length)
+                    self._on_new_class(height)
+            info = VTypeInfo(self.class_names.index(cls), length, width, height, cg_share_of_length(cls) * length)
             self._cache[type_id] = info
         return info
 
