@@ -18,9 +18,13 @@ aerodynamic scale:
   envelope is checked in pieces: below the lowest threshold at full speed up to the local means at which the
   reading reaches it (local means and the reading both scale with U10), above it at the limited speed up to
   the highest local mean. Assumed: the limit is in force whenever the reading is above its threshold (the
-  operator's lag and averaging, and a class ban or closure, are not credited; a rule on gusts is treated as
-  one on the mean, which reaches a threshold later: the sub-threshold winds are over-estimated, the check
-  errs on the refusing side).
+  operator's lag and averaging are not credited; a rule on gusts is treated as one on the mean, which
+  reaches a threshold later: the sub-threshold winds are over-estimated, the check errs on the refusing
+  side);
+- **a ban of the class or a closure** ends its envelope at the rule's threshold: the class is checked up to
+  the local means at which the reading reaches it. Assumed: the vehicles already in a zone when the rule
+  comes on meet no stronger mean on their way out (the mean table refreshes every ``MEAN_TABLE_REFRESH_S``,
+  a crossing takes minutes: a storm that is still rising adds a little that the check does not see).
 
 A combination outside the stable set is a ConfigError naming the class, the speed, the wind, the margins
 and the stable speed limit (``check_operating_envelope``), with the scenario file.
@@ -261,6 +265,7 @@ def run_envelope(scenario, site, wind, zones) -> dict[str, ClassEnvelope]:
     readings = [float(wind.anemometer_reading(t)) for t in times]
     top_reading = max(readings) if readings and all(math.isfinite(r) for r in readings) else math.nan
     limits = sorted((r.threshold_mps, r.speed_kmh / 3.6) for r in scenario.policy.speed_limits)
+    closure = scenario.policy.closure
     population = scenario.drivers.population()
     out = {}
     by_class: dict[str, list[dict]] = {}
@@ -274,9 +279,13 @@ def run_envelope(scenario, site, wind, zones) -> dict[str, ClassEnvelope]:
             return 3.6 * max(min(vt["max_speed_mps"], min(lane_speed, limit_mps) * vt["speed_factor_max"])
                              for vt in vts)
 
+        # a ban of the class or a closure: nobody of it meets the winds above the rule's threshold
+        stops = [r.threshold_mps for r in scenario.policy.bans if cls in r.classes]
+        stops += [closure.threshold_mps] if closure is not None else []
+        stop = min(stops, default=math.inf)
         pieces = []
         cap, lower = math.inf, 0.0
-        for threshold, limit in limits + [(math.inf, math.inf)]:
+        for threshold, limit in [p for p in limits if p[0] < stop] + [(stop, math.inf)]:
             if math.isfinite(top_reading) and lower > top_reading:
                 break
             upper = 1.0 if not (math.isfinite(threshold) and math.isfinite(top_reading)) else min(

@@ -75,3 +75,29 @@ def test_within_the_stable_set_passes_and_a_speed_limit_brings_a_storm_inside_it
     pieces = env["light_van"].checked
     assert len(pieces) == 2 and pieces[1][0] == pytest.approx(96.0, abs=0.1)   # 80 km/h x 1.2
     assert pieces[0][1] < pieces[1][1]
+
+
+def test_a_ban_or_a_closure_ends_a_class_envelope_at_its_threshold():
+    """U10 25 without a rule is refused for the light van (above); banning it once the bridge's mean reaches
+    10 m/s ends its envelope there (one piece, up to the local mean at that reading), and a closure does so
+    for every class."""
+    ban = _raw(25.0, anemometer="bridge_midspan", ban=[
+        {"threshold_mps": 10.0, "release_mps": 9.0, "classes": ["light_van"], "min_duration_s": 600.0}])
+    scenario, site = check_run_inputs(ban)
+    wind = mean_wind(scenario, site)
+    zones = R.build_zones(scenario, site, wind)
+    reading = max(float(wind.anemometer_reading(t)) for t in (scenario.begin_s, scenario.end_s))
+    try:
+        env = run_envelope(scenario, site, wind, zones)
+    except ConfigError as err:   # another class, not banned, may still meet the storm: never the van
+        assert err.value["vehicle_class"] != "light_van"
+    else:
+        assert len(env["light_van"].checked) == 1
+    closed = _raw(25.0, anemometer="bridge_midspan", closure={"threshold_mps": 10.0, "release_mps": 9.0,
+                                                              "min_duration_s": 600.0})
+    scenario, site = check_run_inputs(closed)
+    env = run_envelope(scenario, site, wind, zones)
+    for cls, e in env.items():
+        assert len(e.checked) == 1, cls
+        # up to the local mean at a 10 m/s reading, not the storm's
+        assert e.checked[0][1] == pytest.approx(e.max_local_mean_mps * 10.0 / reading, rel=0.02), cls
