@@ -12,6 +12,8 @@ A rate is the count over the exposure (vehicle-km or passages), with the interva
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from scipy.stats import chi2
 
@@ -92,24 +94,79 @@ def rate_with_interval(count, exposure, confidence: float = 0.95, scale: float =
     return k * factor, lo * factor, hi * factor
 
 
-def crossing_reading(reading_mps, rate, tolerable: float):
-    """The lowest reading at which a rate curve reaches a tolerable level (linear interpolation).
+#: statuses of a :class:`Crossing`
+BRACKETED, NOT_BRACKETED, NOT_REACHED, NO_DATA = "bracketed", "not_bracketed", "not_reached", "no_data"
+
+
+@dataclass(frozen=True)
+class Crossing:
+    """Where a rate curve reaches a tolerable level, and whether the simulated readings bracket it.
+
+    Attributes
+    ----------
+    reading_mps : float
+        The reading where the curve first reaches the level, interpolated between the two bins that bracket
+        it [m/s]; NaN unless ``status`` is ``"bracketed"``.
+    status : str
+        ``"bracketed"`` (below the level at the lowest reading, at or above it at a higher one),
+        ``"not_bracketed"`` (at or above the level already at the lowest reading: the answer lies below the
+        simulated range and is *not* a threshold), ``"not_reached"`` (below the level at every reading: it
+        lies above the range) or ``"no_data"``.
+    lowest_mps, highest_mps : float
+        The lowest and highest readings with a rate [m/s].
+    """
+
+    reading_mps: float
+    status: str
+    lowest_mps: float = float("nan")
+    highest_mps: float = float("nan")
+
+    @property
+    def bracketed(self) -> bool:
+        """The readings bracket the crossing (``reading_mps`` is an answer)."""
+        return self.status == BRACKETED
+
+    def text(self, digits: int = 1) -> str:
+        """The crossing in words: ``"17.3 m/s"``, ``"not bracketed: below 5 m/s"``, ``"not reached up to
+        30 m/s"`` or ``"no data"``.
+
+        Parameters
+        ----------
+        digits : int
+            Decimals of a bracketed reading.
+
+        Returns
+        -------
+        str
+        """
+        if self.status == BRACKETED:
+            return f"{self.reading_mps:.{digits}f} m/s"
+        if self.status == NOT_BRACKETED:
+            return f"not bracketed: below {self.lowest_mps:g} m/s"
+        if self.status == NOT_REACHED:
+            return f"not reached up to {self.highest_mps:g} m/s"
+        return "no data"
+
+
+def bracketed_crossing(reading_mps, rate, tolerable: float) -> Crossing:
+    """The lowest reading at which a rate curve reaches a tolerable level, with whether it is bracketed.
 
     Parameters
     ----------
     reading_mps : array_like
         Increasing anemometer readings (bin centres) [m/s].
     rate : array_like
-        The rate at each reading (central estimate, or the upper bound for a cautious answer).
+        The rate at each reading (central estimate, or an interval bound); NaN readings are left out.
     tolerable : float
         The tolerable rate, in the same unit as ``rate``.
 
     Returns
     -------
-    float
-        The reading where the curve first reaches ``tolerable``, interpolated between the two bins that
-        bracket it; the first reading if the curve starts at or above it; NaN if it never reaches it (the
-        threshold lies above the simulated range: say so, do not extrapolate).
+    Crossing
+        Linear interpolation between the last reading below the level and the first at or above it. A
+        curve already at or above the level at its lowest reading is ``"not_bracketed"`` (never a threshold:
+        the crossing lies at or below that reading, extend the sweep to lower U10); one below it everywhere is
+        ``"not_reached"`` (do not extrapolate).
     """
     u = np.asarray(reading_mps, dtype=float)
     r = np.asarray(rate, dtype=float)
@@ -117,11 +174,34 @@ def crossing_reading(reading_mps, rate, tolerable: float):
         raise ValueError("reading_mps must be 1-D, increasing, and match rate")
     ok = np.isfinite(r)
     u, r = u[ok], r[ok]
+    if u.size == 0:
+        return Crossing(float("nan"), NO_DATA)
+    lowest, highest = float(u[0]), float(u[-1])
     above = np.nonzero(r >= tolerable)[0]
     if above.size == 0:
-        return float("nan")
+        return Crossing(float("nan"), NOT_REACHED, lowest, highest)
     i = int(above[0])
     if i == 0:
-        return float(u[0])
+        return Crossing(float("nan"), NOT_BRACKETED, lowest, highest)
     u0, u1, r0, r1 = u[i - 1], u[i], r[i - 1], r[i]
-    return float(u0 + (tolerable - r0) * (u1 - u0) / (r1 - r0))
+    return Crossing(float(u0 + (tolerable - r0) * (u1 - u0) / (r1 - r0)), BRACKETED, lowest, highest)
+
+
+def crossing_reading(reading_mps, rate, tolerable: float) -> float:
+    """The reading of :func:`bracketed_crossing` as a number: NaN unless the crossing is bracketed.
+
+    Parameters
+    ----------
+    reading_mps : array_like
+        Increasing anemometer readings (bin centres) [m/s].
+    rate : array_like
+        The rate at each reading.
+    tolerable : float
+        The tolerable rate, in the same unit as ``rate``.
+
+    Returns
+    -------
+    float
+        [m/s]; NaN where the curve starts at or above the level (not bracketed) or never reaches it.
+    """
+    return bracketed_crossing(reading_mps, rate, tolerable).reading_mps

@@ -16,7 +16,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .rates import PER_MILLION, crossing_reading, rate_with_interval
+from .rates import (BRACKETED, NO_DATA, NOT_BRACKETED, NOT_REACHED, PER_MILLION, Crossing, bracketed_crossing,
+                    rate_with_interval)
 
 #: event types of docs/glossary.md ("Events") as the coupling writes them
 EVENT_TYPES = ("protrusion", "conflict", "lift_off", "lift_off_warning", "sideslip")
@@ -123,41 +124,84 @@ def risk_curves(events: pd.DataFrame, exposure: pd.DataFrame, reading_edges_mps,
 
 
 def tolerable_readings(curves: pd.DataFrame, tolerable_per_mvkm: float, *, event_type: str = "protrusion",
-                       cautious: bool = True) -> pd.DataFrame:
-    """Per class, the reading at which the rate of ``event_type`` first reaches a tolerable level.
+                       by=(), cautious: bool = True) -> pd.DataFrame:
+    """Per class (and per value of the ``by`` columns), the reading at which the rate of ``event_type`` first
+    reaches a tolerable level, with its interval and whether the simulated readings bracket it.
 
-    With ``cautious`` the upper bound of the interval is used (the lowest reading at which the rate *may*
-    reach the level), as well as the central estimate. NaN: not reached in the simulated range; equal to
-    ``min_reading_simulated_mps``: reached already at the lowest simulated reading (the true crossing lies at
-    or below it: extend the sweep to lower U10).
+    The central reading is where the rate crosses the level; its 95 % interval runs from where the Garwood
+    upper bound crosses it (``reading_cautious_mps``: the lowest reading at which the rate *may* reach the
+    level) to where the lower bound does (``reading_optimistic_mps``). Each comes with a status of
+    :func:`.rates.bracketed_crossing`: a rate already at or above the level at the lowest simulated reading is
+    ``not_bracketed`` (the answer is "below that reading", never a threshold) and its reading is NaN.
 
     Parameters
     ----------
     curves : DataFrame
-        :func:`risk_curves` (all classes; bins pooled over any other grouping).
+        :func:`risk_curves` (bins pooled over any grouping not named in ``by``).
     tolerable_per_mvkm : float
         The tolerable rate [per million vehicle-km].
     event_type : str
         The event type.
+    by : sequence of str
+        More columns of ``curves`` that get readings of their own (e.g. ``("wind_direction_deg",)``).
     cautious : bool
-        Also the reading where the interval's upper bound reaches the level.
+        Also the interval's ends (otherwise NaN).
 
     Returns
     -------
     DataFrame
-        One row per class: ``reading_central_mps``, ``reading_cautious_mps`` (:func:`.rates.crossing_reading`)
-        and the simulated reading range [m/s].
+        One row per class (and ``by`` value): ``reading_central_mps``, ``reading_cautious_mps``,
+        ``reading_optimistic_mps`` [m/s], their ``status_*``, ``answer`` (the central reading or "not bracketed:
+        below X m/s" in words), ``min_reading_simulated_mps``, ``max_reading_simulated_mps`` [m/s] and
+        ``exposure_vehicle_km``.
     """
     rows = []
+    keys = ["vehicle_class", *by]
     sub = curves[curves["event_type"] == event_type]
-    for cls, g in sub.groupby("vehicle_class"):
+    confidence = curves.attrs.get("confidence", 0.95)
+    for key, g in sub.groupby(keys):
+        key = key if isinstance(key, tuple) else (key,)
         g = g.groupby("reading_mps", as_index=False)[["count", "vehicle_km"]].sum().sort_values("reading_mps")
-        rate, _, hi = rate_with_interval(g["count"], g["vehicle_km"], curves.attrs.get("confidence", 0.95),
-                                         PER_MILLION)
-        rows.append({"vehicle_class": cls, "event_type": event_type, "tolerable_per_mvkm": tolerable_per_mvkm,
-                     "reading_central_mps": crossing_reading(g["reading_mps"].to_numpy(), rate, tolerable_per_mvkm),
-                     "reading_cautious_mps": crossing_reading(g["reading_mps"].to_numpy(), hi, tolerable_per_mvkm)
-                     if cautious else np.nan,
-                     "min_reading_simulated_mps": float(g["reading_mps"].min()),
-                     "max_reading_simulated_mps": float(g["reading_mps"].max())})
+        g = g[g["vehicle_km"] > 0]
+        u = g["reading_mps"].to_numpy(float)
+        rate, lo, hi = rate_with_interval(g["count"], g["vehicle_km"], confidence, PER_MILLION)
+        central = bracketed_crossing(u, rate, tolerable_per_mvkm)
+        nan = Crossing(float("nan"), NO_DATA)
+        upper = bracketed_crossing(u, hi, tolerable_per_mvkm) if cautious else nan
+        lower = bracketed_crossing(u, lo, tolerable_per_mvkm) if cautious else nan
+        rows.append({**dict(zip(keys, key)), "event_type": event_type, "tolerable_per_mvkm": tolerable_per_mvkm,
+                     "reading_central_mps": central.reading_mps, "status_central": central.status,
+                     "reading_cautious_mps": upper.reading_mps, "status_cautious": upper.status,
+                     "reading_optimistic_mps": lower.reading_mps, "status_optimistic": lower.status,
+                     "answer": central.text(),
+                     "min_reading_simulated_mps": float(u.min()) if u.size else np.nan,
+                     "max_reading_simulated_mps": float(u.max()) if u.size else np.nan,
+                     "exposure_vehicle_km": float(g["vehicle_km"].sum())})
     return pd.DataFrame(rows)
+
+
+def interval_text(row) -> str:
+    """The 95 % interval of a :func:`tolerable_readings` row in words, e.g. ``"14.2-19.0 m/s"``,
+    ``"below 5 m/s to 19.0 m/s"``, ``"14.2 m/s to above 30 m/s"``.
+
+    Parameters
+    ----------
+    row : mapping
+        One row of :func:`tolerable_readings`.
+
+    Returns
+    -------
+    str
+    """
+    def end(value, status):
+        if status == BRACKETED:
+            return f"{value:.1f}"
+        if status == NOT_BRACKETED:
+            return f"below {row['min_reading_simulated_mps']:g}"
+        if status == NOT_REACHED:
+            return f"above {row['max_reading_simulated_mps']:g}"
+        return "?"
+
+    a = end(row["reading_cautious_mps"], row["status_cautious"])
+    b = end(row["reading_optimistic_mps"], row["status_optimistic"])
+    return f"{a}-{b} m/s" if a[0].isdigit() and b[0].isdigit() else f"{a} to {b} m/s"

@@ -5,8 +5,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from crosswind_traci.studies.rates import crossing_reading, poisson_interval, rate_with_interval
-from crosswind_traci.studies.risk import risk_curves, tolerable_readings
+from crosswind_traci.studies.rates import bracketed_crossing, crossing_reading, poisson_interval, rate_with_interval
+from crosswind_traci.studies.risk import interval_text, risk_curves, tolerable_readings
 
 
 def test_garwood_interval_has_closed_forms_at_zero_and_one():
@@ -39,8 +39,42 @@ def test_rates_scale_counts_and_intervals_and_refuse_zero_exposure():
 def test_crossing_reading_interpolates_and_says_when_not_reached():
     u = [10.0, 15.0, 20.0, 25.0]
     assert crossing_reading(u, [0.0, 0.1, 0.5, 2.0], 1.0) == pytest.approx(20.0 + 5.0 * 0.5 / 1.5)
-    assert crossing_reading(u, [0.0, 0.1, 0.5, 2.0], 0.0) == 10.0
+    # at or above the level already at the lowest reading: not bracketed, never a threshold
+    assert math.isnan(crossing_reading(u, [0.0, 0.1, 0.5, 2.0], 0.0))
     assert math.isnan(crossing_reading(u, [0.0, 0.1, 0.5, 0.9], 1.0))
+
+
+def test_a_saturated_lowest_reading_is_not_bracketed_and_says_below():
+    u = [5.0, 10.0, 15.0]
+    c = bracketed_crossing(u, [20.0, 40.0, 80.0], 10.0)
+    assert c.status == "not_bracketed" and not c.bracketed and math.isnan(c.reading_mps)
+    assert c.text() == "not bracketed: below 5 m/s"
+    ok = bracketed_crossing(u, [0.0, 40.0, 80.0], 10.0)
+    assert ok.bracketed and ok.reading_mps == pytest.approx(5.0 + 5.0 * 10.0 / 40.0) and ok.text() == "6.2 m/s"
+    high = bracketed_crossing(u, [0.0, 1.0, 2.0], 10.0)
+    assert high.status == "not_reached" and high.text() == "not reached up to 15 m/s"
+    assert bracketed_crossing(u, [np.nan] * 3, 1.0).status == "no_data"
+
+
+def test_tolerable_readings_flag_a_saturated_lowest_bin_per_direction():
+    # direction 0: 50 events in 1e5 vehicle-km already in the lowest bin (500 per million): not bracketed;
+    # direction 90: none in the lowest bin, 50 in the next: bracketed, with an interval around it
+    rows = []
+    for d, counts in ((0.0, (50, 80)), (90.0, (0, 50))):
+        for (lo, hi), k in zip(((4.0, 6.0), (10.0, 12.0)), counts):
+            rows.append({"vehicle_class": "van", "event_type": "protrusion", "wind_direction_deg": d,
+                         "reading_lo_mps": lo, "reading_hi_mps": hi, "reading_mps": (lo + hi) / 2, "count": k,
+                         "vehicle_km": 1e5})
+    curves = pd.DataFrame(rows)
+    tol = tolerable_readings(curves, 10.0, by=("wind_direction_deg",)).set_index("wind_direction_deg")
+    assert tol.loc[0.0, "status_central"] == "not_bracketed" and math.isnan(tol.loc[0.0, "reading_central_mps"])
+    assert tol.loc[0.0, "answer"] == "not bracketed: below 5 m/s"
+    assert tol.loc[90.0, "status_central"] == "bracketed"
+    assert tol.loc[90.0, "reading_central_mps"] == pytest.approx(5.0 + 6.0 * 10.0 / 500.0)
+    # the zero count's upper bound (3.69 per 1e5 vkm = 36.9 per million) is above 10: the interval's lower end
+    # is not bracketed either, and says so
+    assert tol.loc[90.0, "status_cautious"] == "not_bracketed"
+    assert interval_text(tol.loc[90.0]).startswith("below 5 to ")
 
 
 def test_risk_curves_keep_zero_counts_and_form_rates_per_mvkm_and_passage():
@@ -66,4 +100,5 @@ def test_risk_curves_keep_zero_counts_and_form_rates_per_mvkm_and_passage():
     car = tol.set_index("vehicle_class").loc["car"]
     # car protrusion: 0 at 17.5, 10 at 22.5 per mvkm -> reaches 5 at 20.0
     assert car["reading_central_mps"] == pytest.approx(20.0)
-    assert car["reading_cautious_mps"] <= car["reading_central_mps"]
+    # the zero count's upper bound at 17.5 (36.9 per million) is above 5: the cautious end is not bracketed
+    assert car["status_cautious"] == "not_bracketed" and math.isnan(car["reading_cautious_mps"])
