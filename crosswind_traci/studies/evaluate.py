@@ -1,13 +1,16 @@
 """Closure-policy evaluation: expected events, closure hours, delay and cost per year, and the Pareto front.
 
-Inputs: a risk model (events per vehicle-km against the anemometer's 10-minute mean, by vehicle class and
-event type, optionally per speed limit: :class:`RiskModel`), a site climate (a directional Weibull climate or
-anemometer records: :mod:`.climate`), traffic (:class:`Traffic`) and unit costs (:class:`UnitCosts`).
+Inputs: a risk model (events per vehicle-km against the anemometer's 10-minute mean, by vehicle class,
+event type, speed limit and wind direction: :class:`.risk_model.RiskModel`), a site climate (a directional
+Weibull climate or anemometer records: :mod:`.climate`), traffic (:class:`Traffic`) and unit costs
+(:class:`UnitCosts`).
 
-For each reading interval ``j`` of weight ``w_j`` hours per year and each class ``c``:
+For each reading interval ``j`` of weight ``w_{d,j}`` hours per year with the wind from direction sector
+``d`` and each class ``c``:
 
-- open or speed-limited: expected events of type e = w_j * q_c * L * r_{c,e}(u_j, limit)   (q_c flow [veh/h],
-  L exposed length [km], r events per vehicle-km);
+- open or speed-limited: expected events of type e = sum_d w_{d,j} * q_c * L * r_{c,e,d}(u_j, limit)
+  (q_c flow [veh/h], L exposed length [km], r events per vehicle-km from the curves of the simulated
+  direction nearest the sector's);
 - speed limit v below the free speed V_c: delay = w_j * q_c * L * (1/v - 1/V_c) vehicle-hours;
 - class banned, or road closed with detours: no events; delay = w_j * q_c * detour_delay;
 - closed with holding: vehicles arriving during a closure episode of length D wait until it reopens:
@@ -17,8 +20,11 @@ For each reading interval ``j`` of weight ``w_j`` hours per year and each class 
 Time series (:func:`evaluate_records`) apply the rules' lag, hysteresis and minimum durations
 (:func:`.policies.rule_active`) and are scaled to a year; the Weibull climate (:func:`evaluate_climate`)
 gives frequencies without time order, so there every rule acts exactly at its threshold (stated in the
-result's ``method``). Every policy is evaluated on the same readings and traffic: differences between
-policies are the policies' (common random numbers).
+result's ``method``). The rules act on the reading alone, whatever the direction, so closure, ban and
+speed-limit hours and delays follow from the climate without simulation uncertainty; expected events and
+costs come with the 95 % intervals of the risk model's draws (``<column>_lo`` / ``_hi``). Every policy is
+evaluated on the same readings and traffic: differences between policies are the policies' (common random
+numbers).
 """
 from __future__ import annotations
 
@@ -29,9 +35,16 @@ import pandas as pd
 
 from .climate import HOURS_PER_YEAR, DirectionalWeibull, record_step_s
 from .policies import Policy, resolve_classes, rule_active, rule_active_static
+from .risk_model import RiskModel, nearest_direction
+
+__all__ = ["COUNTED_EVENTS", "INCIDENT_EVENTS", "CONFLICT_EVENTS", "RiskModel", "Traffic", "UnitCosts",
+           "direction_hours", "evaluate_climate", "evaluate_records", "pareto_front", "policy_regimes"]
 
 #: event types that count as accidents or near-accidents in the evaluation
 COUNTED_EVENTS = ("conflict_contact", "conflict_near_miss", "conflict", "lift_off", "sideslip", "protrusion")
+#: incidents (docs/glossary.md, Events) and conflicts (contact and near miss): the evaluation's sums
+INCIDENT_EVENTS = ("lift_off", "sideslip")
+CONFLICT_EVENTS = ("conflict_contact", "conflict_near_miss")
 
 
 @dataclass(frozen=True)
@@ -65,103 +78,6 @@ class Traffic:
     def classes(self):
         """The vehicle classes (the keys of ``flow_vph``)."""
         return tuple(self.flow_vph)
-
-
-class RiskModel:
-    """Events per vehicle-km against the reading, piecewise constant over reading bins.
-
-    ``table``: vehicle_class, event_type, reading_lo_mps, reading_hi_mps, rate_per_vkm, and optionally
-    speed_limit_kmh (NaN or absent: no limit). Below the lowest bin the rate is 0 (the sweep's lowest bin
-    should start below the gust zones' activation speed, where no class can protrude); above the highest
-    bin the highest bin's rate is used and the hours there are reported as ``extrapolated_hours``. A speed
-    limit without its own curve uses the unrestricted curve (no benefit assumed) and is reported in
-    ``assumed_no_speed_benefit``.
-    """
-
-    def __init__(self, table: pd.DataFrame):
-        t = table.copy()
-        if "speed_limit_kmh" not in t.columns:
-            t["speed_limit_kmh"] = np.nan
-        need = {"vehicle_class", "event_type", "reading_lo_mps", "reading_hi_mps", "rate_per_vkm"}
-        missing = need - set(t.columns)
-        if missing:
-            raise ValueError(f"risk table lacks columns {sorted(missing)}")
-        self.table = t
-        self._cache = {}
-        self.top_mps = float(t["reading_hi_mps"].max())
-        self.missing_limits: set = set()
-        self.substituted_limits: dict = {}
-
-    @classmethod
-    def from_curves(cls, curves: pd.DataFrame, *, use: str = "rate_per_mvkm") -> "RiskModel":
-        """A risk model from risk curves (per million vehicle-km -> per vehicle-km; missing rates 0).
-
-        Parameters
-        ----------
-        curves : DataFrame
-            :func:`.risk.risk_curves` or :func:`.risk_study.risk_curves_from_sweep` output.
-        use : str
-            The rate column used (e.g. ``rate_per_mvkm_hi`` for a cautious evaluation).
-
-        Returns
-        -------
-        RiskModel
-        """
-        t = curves.rename(columns={use: "rate_per_vkm"}).copy()
-        t["rate_per_vkm"] = t["rate_per_vkm"].fillna(0.0) / 1e6
-        return cls(t)
-
-    def rate_per_vkm(self, vehicle_class: str, event_type: str, reading_mps, speed_limit_kmh=None):
-        """Events per vehicle-km at the readings, piecewise constant over the reading bins (class docstring).
-
-        Parameters
-        ----------
-        vehicle_class : str
-            The class.
-        event_type : str
-            The event type.
-        reading_mps : float or array
-            Anemometer 10-minute means [m/s].
-        speed_limit_kmh : float, optional
-            The limit in force (None: none); a limit without its own curve uses the nearest simulated one
-            above, or the open road's.
-
-        Returns
-        -------
-        ndarray
-            [1/vehicle-km], shaped as ``reading_mps``: 0 below the lowest bin and in gaps between bins, the
-            highest bin's rate above it.
-        """
-        u = np.asarray(reading_mps, dtype=float)
-        key = (vehicle_class, event_type, None if speed_limit_kmh is None else float(speed_limit_kmh))
-        if key not in self._cache:
-            t = self.table[(self.table["vehicle_class"] == vehicle_class) & (self.table["event_type"] == event_type)]
-            if speed_limit_kmh is None:
-                sel = t[t["speed_limit_kmh"].isna()]
-            else:
-                sel = t[np.isclose(t["speed_limit_kmh"].astype(float), float(speed_limit_kmh))]
-                if sel.empty:
-                    # the nearest simulated limit above (a lower limit is assumed at least as safe); none: open
-                    higher = t.loc[t["speed_limit_kmh"] > float(speed_limit_kmh), "speed_limit_kmh"]
-                    if len(higher):
-                        used = float(higher.min())
-                        self.substituted_limits[float(speed_limit_kmh)] = used
-                        sel = t[np.isclose(t["speed_limit_kmh"].astype(float), used)]
-                    else:
-                        self.missing_limits.add(float(speed_limit_kmh))
-                        sel = t[t["speed_limit_kmh"].isna()]
-            sel = sel.sort_values("reading_lo_mps")
-            self._cache[key] = (sel["reading_lo_mps"].to_numpy(float), sel["reading_hi_mps"].to_numpy(float),
-                                sel["rate_per_vkm"].to_numpy(float))
-        lo, hi, rate = self._cache[key]
-        if lo.size == 0:
-            return np.zeros_like(u)
-        idx = np.searchsorted(lo, u, side="right") - 1
-        out = np.where(idx >= 0, rate[np.clip(idx, 0, None)], 0.0)
-        inside = (idx >= 0) & (u < hi[np.clip(idx, 0, None)])
-        above = u >= hi[-1]
-        out = np.where(inside | above, out, 0.0)  # gaps between bins: 0
-        return np.where(above, rate[-1], out)
 
 
 def policy_regimes(policy: Policy, mean, gust, step_s: float, classes, heights, static: bool = False):
@@ -205,14 +121,73 @@ def policy_regimes(policy: Policy, mean, gust, step_s: float, classes, heights, 
     return closed, banned, limit
 
 
-def _accumulate(policy, risk: RiskModel, traffic: Traffic, costs: UnitCosts, mean, gust, hours, step_s, static,
-                event_types, year_scale):
+def direction_hours(hours, directions_deg, risk: RiskModel) -> dict:
+    """Hours per reading grouped by the simulated direction whose curves apply to them.
+
+    Parameters
+    ----------
+    hours : array_like
+        (n_groups, n_readings) hours [h]: one row per direction sector (Weibull) or per record.
+    directions_deg : array_like
+        (n_groups,) the wind direction of each row (from, clockwise from north) [deg].
+    risk : RiskModel
+        Its simulated directions (none: every row uses the same curves).
+
+    Returns
+    -------
+    dict
+        Simulated direction [deg] (None without directions) -> (n_readings,) hours [h].
+    """
+    h = np.atleast_2d(np.asarray(hours, dtype=float))
+    if not risk.directions:
+        return {None: h.sum(axis=0)}
+    mapped = nearest_direction(np.asarray(directions_deg, dtype=float), risk.directions)
+    return {float(d): h[mapped == d].sum(axis=0) for d in risk.directions if np.any(mapped == d)}
+
+
+def _interval(draws, central):
+    """The 95 % interval of a total from its draws, containing the central value (NaN without draws)."""
+    if draws is None or np.size(draws) == 0:
+        return float("nan"), float("nan")
+    lo, hi = np.quantile(draws, [0.025, 0.975])
+    return float(min(lo, central)), float(max(hi, central))
+
+
+def _class_events(risk, c, e, mean, limit, limits, weight_by_dir):
+    """Expected events of class c and type e, their draws, and the part from below the simulated range."""
+    total, below = 0.0, 0.0
+    draws = None
+    for d, weight in weight_by_dir.items():
+        open_rate = risk.rate_per_vkm(c, e, mean, direction_deg=d)
+        rate = np.where(np.isnan(limit), open_rate, 0.0)
+        rd = risk.rate_draws(c, e, mean, direction_deg=d) if risk.n_draws else None
+        if rd is not None:
+            rd = np.where(np.isnan(limit)[:, None], rd, 0.0)
+        low = np.where(np.isnan(limit), mean < risk.lowest_mps(c, e, direction_deg=d), False)
+        for v in limits:
+            at = limit == v
+            rate = np.where(at, risk.rate_per_vkm(c, e, mean, v, direction_deg=d), rate)
+            if rd is not None:
+                rd = np.where(at[:, None], risk.rate_draws(c, e, mean, v, direction_deg=d), rd)
+            low = np.where(at, mean < risk.lowest_mps(c, e, v, direction_deg=d), low)
+        total += float(weight @ rate)
+        below += float((weight * low) @ rate)
+        if rd is not None:
+            draws = weight @ rd if draws is None else draws + weight @ rd
+    return total, draws, below
+
+
+def _accumulate(policy, risk: RiskModel, traffic: Traffic, costs: UnitCosts, mean, gust, hours_by_dir: dict,
+                step_s, static, event_types, year_scale):
     classes = traffic.classes
     closed, banned, limit = policy_regimes(policy, mean, gust, step_s, classes, traffic.class_heights_m, static)
+    hours = sum(hours_by_dir.values())
     detour_h = (policy.closure.detour_delay_s if policy.closure is not None else 600.0) / 3600.0
     hold = policy.closure is not None and policy.closure.hold
     events = {e: 0.0 for e in event_types}
-    by_class = {}
+    event_draws = {e: np.zeros(risk.n_draws) for e in event_types}
+    by_class, incidents_by_class = {}, {}
+    below_range = 0.0
     delay = {"detour": 0.0, "holding": 0.0, "speed_limit": 0.0}
     extrapolated = float(np.sum(hours[mean >= risk.top_mps]))
     limits = [v for v in np.unique(limit[np.isfinite(limit)])]
@@ -220,16 +195,22 @@ def _accumulate(policy, risk: RiskModel, traffic: Traffic, costs: UnitCosts, mea
         q = traffic.flow_vph[c]
         vkm_per_h = q * traffic.exposed_length_km
         moving = ~closed & ~banned[c]
+        weight_by_dir = {d: h * moving * vkm_per_h for d, h in hours_by_dir.items()}
         ev_c = 0.0
+        inc_c, inc_draws = 0.0, np.zeros(risk.n_draws)
         for e in event_types:
-            rate = np.where(np.isnan(limit), risk.rate_per_vkm(c, e, mean), 0.0)
-            for v in limits:
-                at = limit == v
-                rate = np.where(at, risk.rate_per_vkm(c, e, mean, v), rate)
-            n_e = float(np.sum(hours * moving * vkm_per_h * rate))
+            n_e, draws, below = _class_events(risk, c, e, mean, limit, limits, weight_by_dir)
             events[e] += n_e
             ev_c += n_e
+            below_range += below
+            if draws is not None:
+                event_draws[e] = event_draws[e] + draws
+            if e in INCIDENT_EVENTS:
+                inc_c += n_e
+                if draws is not None:
+                    inc_draws = inc_draws + draws
         by_class[c] = ev_c
+        incidents_by_class[c] = (inc_c, *_interval(inc_draws, inc_c))
         diverted = banned[c] & ~closed if hold else banned[c] | closed
         delay["detour"] += float(np.sum(hours * diverted * q * detour_h))
         v_free = traffic.free_speed_kmh[c]
@@ -249,17 +230,32 @@ def _accumulate(policy, risk: RiskModel, traffic: Traffic, costs: UnitCosts, mea
     limit_hours = float(np.sum(hours * (np.isfinite(limit) & ~closed)))
     delay_total = sum(delay.values())
     accident_cost = sum(events.get(e, 0.0) * costs.per_event.get(e, 0.0) for e in events)
+    cost_draws = sum(event_draws[e] * costs.per_event.get(e, 0.0) for e in events) if events else np.zeros(0)
     time_cost = delay_total * costs.value_of_time_per_vehicle_hour
     row = {"policy": policy.name, "description": policy.description, "reading": policy.reading,
            "lag_s": policy.lag_s}
-    row |= {f"{e}_per_year": v for e, v in events.items()}
+    for e, v in events.items():
+        row[f"{e}_per_year"] = v
+        row[f"{e}_per_year_lo"], row[f"{e}_per_year_hi"] = _interval(event_draws[e], v)
+    for name, members in (("incidents", INCIDENT_EVENTS), ("conflicts", CONFLICT_EVENTS)):
+        kept = [e for e in members if e in events]
+        if kept:
+            v = sum(events[e] for e in kept)
+            row[f"{name}_per_year"] = v
+            row[f"{name}_per_year_lo"], row[f"{name}_per_year_hi"] = _interval(sum(event_draws[e] for e in kept), v)
     row |= {"closure_hours_per_year": closure_hours, "ban_hours_per_year": ban_hours,
             "speed_limit_hours_per_year": limit_hours,
             "delay_detour_vehicle_hours": delay["detour"], "delay_holding_vehicle_hours": delay["holding"],
             "delay_speed_limit_vehicle_hours": delay["speed_limit"], "delay_vehicle_hours_per_year": delay_total,
             "accident_cost_per_year": accident_cost, "time_cost_per_year": time_cost,
-            "cost_per_year": accident_cost + time_cost, "extrapolated_hours_per_year": extrapolated}
+            "cost_per_year": accident_cost + time_cost, "extrapolated_hours_per_year": extrapolated,
+            "below_range_events_per_year": below_range}
+    row["accident_cost_per_year_lo"], row["accident_cost_per_year_hi"] = _interval(cost_draws, accident_cost)
+    row["cost_per_year_lo"] = row["accident_cost_per_year_lo"] + time_cost
+    row["cost_per_year_hi"] = row["accident_cost_per_year_hi"] + time_cost
     row |= {f"events_{c}_per_year": v for c, v in by_class.items()}
+    for c, (v, lo, hi) in incidents_by_class.items():
+        row |= {f"incidents_{c}_per_year": v, f"incidents_{c}_per_year_lo": lo, f"incidents_{c}_per_year_hi": hi}
     return row
 
 
@@ -272,6 +268,9 @@ def evaluate_climate(policies, climate: DirectionalWeibull, risk: RiskModel, tra
     Readings are binned at ``bin_width_mps`` up to ``max_mps`` plus an open last bin; each bin is
     represented by its lower edge (so a rule with a threshold on an edge acts on the whole bin above it,
     and a risk bin starting on an edge covers the climate bins above it). Gust = climate.gust_factor x mean.
+    Each sector's hours use the curves of the simulated direction nearest to it (one set of curves for all
+    sectors if the risk model has no directions): a climate of one sector gives the result of that
+    direction alone.
 
     Parameters
     ----------
@@ -295,19 +294,22 @@ def evaluate_climate(policies, climate: DirectionalWeibull, risk: RiskModel, tra
     Returns
     -------
     DataFrame
-        One row per policy: events, closure, ban and speed-limit hours, delays and costs per year
-        (``<e>_per_year``, ``closure_hours_per_year``, ``delay_vehicle_hours_per_year``, ``cost_per_year``,
-        ...) and the ``method``.
+        One row per policy: events per year with their 95 % intervals (``<e>_per_year``, ``_lo``, ``_hi``;
+        ``incidents_per_year`` and ``conflicts_per_year`` summed), closure, ban and speed-limit hours,
+        delays and costs per year (``closure_hours_per_year``, ``delay_vehicle_hours_per_year``,
+        ``cost_per_year``, ...), per-class incidents, ``below_range_events_per_year`` and the ``method``.
     """
     edges = np.concatenate([np.arange(0.0, max_mps + 1e-9, bin_width_mps), [np.inf]])
-    hours = climate.bin_hours(edges)
+    by_dir = direction_hours(climate.bin_hours(edges, by_sector=True),
+                             [sec.direction_deg for sec in climate.sectors], risk)
     mean = edges[:-1]
     gust = mean * climate.gust_factor
-    rows = [_accumulate(p, risk, traffic, costs, mean, gust, hours, 600.0, True, event_types, 1.0)
+    rows = [_accumulate(p, risk, traffic, costs, mean, gust, by_dir, 600.0, True, event_types, 1.0)
             for p in policies]
     out = pd.DataFrame(rows)
     out["method"] = "frequency (Weibull): rules act at their thresholds; no lag, hysteresis or minimum duration"
     out.attrs["assumed_no_speed_benefit_kmh"] = sorted(risk.missing_limits)
+    out.attrs["directions_deg"] = sorted(d for d in by_dir if d is not None)
     return out
 
 
@@ -317,16 +319,18 @@ def evaluate_records(policies, records: pd.DataFrame, risk: RiskModel, traffic: 
                      per_year: bool = True) -> pd.DataFrame:
     """Evaluate policies on anemometer records with lag, hysteresis and minimum durations.
 
-    Events use the reading at each step (the wind the vehicles meet); the rules see it ``lag_s`` late.
-    With ``per_year`` the totals are scaled from the record's length to a year; otherwise they are totals
-    over the record (a storm).
+    Events use the reading at each step (the wind the vehicles meet) and the curves of the simulated
+    direction nearest the record's ``direction_deg``; the rules see the reading ``lag_s`` late. With
+    ``per_year`` the totals are scaled from the record's length to a year; otherwise they are totals over
+    the record (a storm).
 
     Parameters
     ----------
     policies : sequence of Policy
         The policies.
     records : DataFrame
-        Anemometer records (:func:`.climate.read_anemometer_csv`).
+        Anemometer records (:func:`.climate.read_anemometer_csv`; ``direction_deg`` needed when the risk
+        model has directions).
     risk : RiskModel
         The rates.
     traffic : Traffic
@@ -349,7 +353,12 @@ def evaluate_records(policies, records: pd.DataFrame, risk: RiskModel, traffic: 
     hours = np.full(n, step_s / 3600.0) * scale
     mean = records["mean_mps"].to_numpy(float)
     gust = records["gust_mps"].to_numpy(float)
-    rows = [_accumulate(p, risk, traffic, costs, mean, gust, hours, step_s, False, event_types, scale)
+    if risk.directions:
+        mapped = nearest_direction(records["direction_deg"].to_numpy(float), risk.directions)
+        by_dir = {float(d): np.where(mapped == d, hours, 0.0) for d in risk.directions if np.any(mapped == d)}
+    else:
+        by_dir = {None: hours}
+    rows = [_accumulate(p, risk, traffic, costs, mean, gust, by_dir, step_s, False, event_types, scale)
             for p in policies]
     out = pd.DataFrame(rows)
     out["method"] = ("time series: rules with lag, hysteresis and minimum duration"

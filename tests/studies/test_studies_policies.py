@@ -18,15 +18,15 @@ def H(u):  # hours per year above u for the one-sector climate
     return 8766.0 * math.exp(-(u / C) ** K)
 
 
-RISK = RiskModel(pd.DataFrame([
-    # car: contacts at 1e-5 per vkm from 20 m/s (5e-6 under an 80 km/h limit); lorry: lift-offs 1e-4 from 20
-    {"vehicle_class": "car", "event_type": "conflict_contact", "reading_lo_mps": 20.0, "reading_hi_mps": 60.0,
-     "rate_per_vkm": 1e-5},
-    {"vehicle_class": "car", "event_type": "conflict_contact", "reading_lo_mps": 20.0, "reading_hi_mps": 60.0,
-     "rate_per_vkm": 5e-6, "speed_limit_kmh": 80.0},
-    {"vehicle_class": "lorry", "event_type": "lift_off", "reading_lo_mps": 20.0, "reading_hi_mps": 60.0,
-     "rate_per_vkm": 1e-4},
-]))
+def _rows(cls, event, rate, limit=float("nan")):
+    # a curve that is 0 in its lowest bin [0, 20) (bracketed) and `rate` from 20 m/s
+    return [{"vehicle_class": cls, "event_type": event, "reading_lo_mps": lo, "reading_hi_mps": hi,
+             "rate_per_vkm": r, "speed_limit_kmh": limit} for lo, hi, r in ((0.0, 20.0, 0.0), (20.0, 60.0, rate))]
+
+
+# car: contacts at 1e-5 per vkm from 20 m/s (5e-6 under an 80 km/h limit); lorry: lift-offs 1e-4 from 20
+RISK = RiskModel(pd.DataFrame(_rows("car", "conflict_contact", 1e-5) + _rows("car", "conflict_contact", 5e-6, 80.0)
+                              + _rows("lorry", "lift_off", 1e-4)))
 TRAFFIC = Traffic(flow_vph={"car": 1000.0, "lorry": 100.0}, exposed_length_km=2.0,
                   free_speed_kmh={"car": 100.0, "lorry": 80.0}, class_heights_m={"car": 1.45, "lorry": 3.6})
 COSTS = UnitCosts(per_event={"conflict_contact": 50_000.0, "lift_off": 500_000.0}, value_of_time_per_vehicle_hour=20.0)
