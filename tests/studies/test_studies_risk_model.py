@@ -123,3 +123,30 @@ def test_draws_give_intervals_that_hold_the_central_value_and_widen_with_dispers
 def test_a_directional_model_asks_for_the_direction():
     with pytest.raises(ValueError, match="direction_deg"):
         RiskModel(_two_direction_table()).rate_per_vkm("car", "conflict_contact", 20.0)
+
+
+def _replicates(counts_by_cell):
+    events, exposure, runs = [], [], []
+    for cell, counts in counts_by_cell.items():
+        for r, k in enumerate(counts):
+            rid = f"{cell}-{r}"
+            runs.append({"run_id": rid, "param_wind_speed_mps": cell})
+            exposure.append({"run_id": rid, "vehicle_class": "van", "vehicle_km": 100.0})
+            events += [{"run_id": rid, "vehicle_class": "van", "event_type": "protrusion"}] * int(k)
+    return pd.DataFrame(events), pd.DataFrame(exposure), pd.DataFrame(runs)
+
+
+def test_replicates_measure_the_spread_beyond_poisson():
+    from crosswind_traci.studies.uncertainty import dispersion_map, replicate_dispersion
+
+    rng = np.random.default_rng(1)
+    poisson = {u: rng.poisson(20.0, size=6) for u in (10.0, 20.0, 30.0)}
+    clustered = {u: 5 * rng.poisson(4.0, size=6) for u in (10.0, 20.0, 30.0)}  # events in clusters of 5
+    p = replicate_dispersion(*_replicates(poisson), event_types=("protrusion",)).iloc[0]
+    c = replicate_dispersion(*_replicates(clustered), event_types=("protrusion",)).iloc[0]
+    assert p["dof"] == 15 and 0.4 < p["dispersion_measured"] < 2.0
+    assert c["dispersion_measured"] > 2.5 and c["dispersion"] == c["dispersion_measured"]
+    single = replicate_dispersion(*_replicates({10.0: [7]}), event_types=("protrusion",)).iloc[0]
+    assert single["dof"] == 0 and single["dispersion"] == 1.0  # one replicate: nothing measured, Poisson assumed
+    table = replicate_dispersion(*_replicates(clustered), event_types=("protrusion", "conflict"))
+    assert dispersion_map(table)[("van", "conflict_contact")] == 1.0
