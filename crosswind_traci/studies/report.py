@@ -8,9 +8,11 @@ are extrapolated). A demonstration report is labelled as such at the top.
 from __future__ import annotations
 
 import base64
+import contextlib
 import datetime as _dt
 import html
 import io
+import re
 from pathlib import Path
 
 import pandas as pd
@@ -30,12 +32,62 @@ STANDING_CAVEATS = (
     "bound above zero.",
 )
 
-_CSS = """body{font-family:system-ui,sans-serif;max-width:60rem;margin:2rem auto;padding:0 1rem;color:#222}
-h1{font-size:1.6rem}h2{font-size:1.25rem;border-bottom:1px solid #ccc;margin-top:2rem}
-table{border-collapse:collapse;font-size:.85rem;margin:.5rem 0}td,th{border:1px solid #ccc;padding:.2rem .45rem;
-text-align:right}th{background:#f2f2f2}td:first-child,th:first-child{text-align:left}
+_CSS = """body{font-family:system-ui,sans-serif;max-width:62rem;margin:2rem auto;padding:0 1rem;color:#222}
+h1{font-size:1.6rem}h2{font-size:1.25rem;border-bottom:1px solid #ccc;margin-top:2rem}h3{font-size:1.05rem}
+.scroll{overflow-x:auto;max-width:100%;margin:.5rem 0}
+table{border-collapse:collapse;font-size:.85rem}td,th{border:1px solid #ccc;padding:.2rem .45rem;
+text-align:right;white-space:nowrap}th{background:#f2f2f2;white-space:normal;min-width:4rem}
+td:first-child,th:first-child{text-align:left}caption{caption-side:top;text-align:left;font-size:.85rem;
+color:#444;padding:.2rem 0}
 .banner{background:#fff3cd;border:1px solid #e0c060;padding:.6rem 1rem;font-weight:600}
-figure{margin:1rem 0}figcaption{font-size:.85rem;color:#555}img{max-width:100%}.small{font-size:.85rem;color:#555}"""
+.front{border:2px solid #345;border-radius:6px;padding:.2rem 1.2rem 1rem;margin:1rem 0;background:#f8fafc}
+.bad{color:#b00020;font-weight:600}p.bad{border-left:4px solid #b00020;padding-left:.6rem}
+figure{margin:1rem 0}figcaption{font-size:.85rem;color:#444}img{max-width:100%}.small{font-size:.85rem;color:#555}"""
+
+#: the text of a cell that the report shows in red: an answer the runs do not bracket
+_RED_CELL = re.compile(r"^(not bracketed|below \d)")
+#: units of column names by their endings (the tidy CSV names stay as they are; the report shows the units)
+_UNITS = (("_vehicle_hours_per_year", "veh-h/year"), ("_vehicle_hours", "veh-h/year"), ("_hours_per_year", "h/year"),
+          ("_per_mvkm", "per million veh-km"), ("_per_passage", "per passage"), ("_per_h_per_km", "per h per km"),
+          ("_per_year", "per year"), ("_per_h", "per h"), ("vehicle_km", "veh-km"), ("_mps", "m/s"),
+          ("_kmh", "km/h"), ("_deg", "deg"), ("_pct", "%"), ("_km", "km"), ("_m", "m"), ("_s", "s"), ("_h", "h"))
+
+
+def column_label(name: str, currency: str = "EUR") -> str:
+    """A table header with its unit, from a tidy column name: ``reading_central_mps`` -> ``reading central
+    [m/s]``, ``cost_per_year_hi`` -> ``cost, 95 % high [EUR/year]``.
+
+    Parameters
+    ----------
+    name : str
+        The column name.
+    currency : str
+        The currency of cost columns.
+
+    Returns
+    -------
+    str
+    """
+    base, bound = name, ""
+    for suffix, text in (("_lo", ", 95 % low"), ("_hi", ", 95 % high")):
+        if base.endswith(suffix):
+            base, bound = base[: -len(suffix)], text
+    unit = ""
+    if base == "vehicle_km":
+        base, unit = "exposure", "veh-km"
+    elif base.startswith("capital_per_"):
+        base, unit = base.removesuffix("_per_h"), f"{currency} per (event/h)"
+    elif "cost" in base:
+        unit = f"{currency}/year" if base.endswith("_per_year") or base.startswith("annual") else currency
+        base = base.removesuffix("_per_year")
+    else:
+        for suffix, text in _UNITS:
+            if base.endswith(suffix):
+                unit = text
+                base = base[: -len(suffix)] if not base == suffix.lstrip("_") else base
+                break
+    words = base.replace("_", " ").strip()
+    return f"{words}{bound} [{unit}]" if unit else f"{words}{bound}"
 
 
 def pyplot():
@@ -84,14 +136,51 @@ class Report:
         Label the report "demonstration, not for decisions" at the top.
     subtitle : str
         A line under the title.
+    currency : str
+        The currency named in the headers of cost columns (the cost data's: :class:`.evaluate.UnitCosts`).
     """
 
-    def __init__(self, title: str, *, demonstration: bool = False, subtitle: str = ""):
+    def __init__(self, title: str, *, demonstration: bool = False, subtitle: str = "", currency: str = "EUR"):
         self.title = title
         self.demonstration = demonstration
         self.subtitle = subtitle
+        self.currency = currency
         self.parts: list[str] = []
+        self.front_parts: list[str] = []
         self.caveats: list[str] = []
+        self._target = self.parts
+
+    @contextlib.contextmanager
+    def at_front(self):
+        """Within this block, what is added goes to the front box, shown first under the title (an executive
+        summary written after the studies that fill it).
+
+        Yields
+        ------
+        Report
+            This report.
+        """
+        previous, self._target = self._target, self.front_parts
+        try:
+            yield self
+        finally:
+            self._target = previous
+
+    def alert(self, text: str) -> "Report":
+        """Add a paragraph in red: something the reader must not miss (an answer the runs do not bracket).
+
+        Parameters
+        ----------
+        text : str
+            Plain text (escaped).
+
+        Returns
+        -------
+        Report
+            This report.
+        """
+        self._target.append(f'<p class="bad">{html.escape(text)}</p>')
+        return self
 
     def heading(self, text: str) -> "Report":
         """Add a section heading.
@@ -106,7 +195,23 @@ class Report:
         Report
             This report.
         """
-        self.parts.append(f"<h2>{html.escape(text)}</h2>")
+        self._target.append(f"<h2>{html.escape(text)}</h2>")
+        return self
+
+    def subheading(self, text: str) -> "Report":
+        """Add a heading one level below :meth:`heading`.
+
+        Parameters
+        ----------
+        text : str
+            The heading.
+
+        Returns
+        -------
+        Report
+            This report.
+        """
+        self._target.append(f"<h3>{html.escape(text)}</h3>")
         return self
 
     def paragraph(self, text: str) -> "Report":
@@ -122,7 +227,7 @@ class Report:
         Report
             This report.
         """
-        self.parts.append(f"<p>{html.escape(text)}</p>")
+        self._target.append(f"<p>{html.escape(text)}</p>")
         return self
 
     def bullets(self, items) -> "Report":
@@ -138,23 +243,30 @@ class Report:
         Report
             This report.
         """
-        self.parts.append("<ul>" + "".join(f"<li>{html.escape(str(i))}</li>" for i in items) + "</ul>")
+        self._target.append("<ul>" + "".join(f"<li>{html.escape(str(i))}</li>" for i in items) + "</ul>")
         return self
 
     def table(self, frame: pd.DataFrame, caption: str = "", *, float_format: str = "{:.3g}",
-              max_rows: int = 60) -> "Report":
-        """Add a table (NaN as a dash, inf as infinity).
+              max_rows: int = 60, labels: dict | None = None, red=None) -> "Report":
+        """Add a table (NaN as a dash, inf as infinity) that scrolls inside its box when it is wide.
+
+        Headers carry their units (:func:`column_label`, or ``labels``); a cell whose text begins with
+        "not bracketed" is shown in red.
 
         Parameters
         ----------
         frame : DataFrame
             The table.
         caption : str
-            Its caption.
+            Its caption: what to look at.
         float_format : str
             Format of floats.
         max_rows : int
             Rows shown; the rest are counted below (they are in the CSV table).
+        labels : dict, optional
+            Column name -> header (default: :func:`column_label` with the report's currency).
+        red : DataFrame of bool, optional
+            Cells shown in red (aligned with ``frame``).
 
         Returns
         -------
@@ -162,21 +274,26 @@ class Report:
             This report.
         """
         shown = frame.head(max_rows)
-        head = "".join(f"<th>{html.escape(str(c))}</th>" for c in shown.columns)
+        labels = labels or {}
+        head = "".join(f"<th>{html.escape(labels.get(c, column_label(str(c), self.currency)))}</th>"
+                       for c in shown.columns)
+        mask = red.reindex_like(shown).fillna(False) if red is not None else None
         rows = []
-        for _, r in shown.iterrows():
+        for i, (_, r) in enumerate(shown.iterrows()):
             cells = []
-            for v in r:
+            for j, v in enumerate(r):
                 if isinstance(v, float):
                     text = "&ndash;" if pd.isna(v) else ("&infin;" if v == float("inf") else float_format.format(v))
                 else:
                     text = html.escape(str(v))
-                cells.append(f"<td>{text}</td>")
+                bad = bool(mask.iat[i, j]) if mask is not None else False
+                bad = bad or (isinstance(v, str) and bool(_RED_CELL.match(v)))
+                cells.append(f'<td class="bad">{text}</td>' if bad else f"<td>{text}</td>")
             rows.append("<tr>" + "".join(cells) + "</tr>")
         more = (f'<p class="small">{len(frame) - max_rows} more rows in the CSV table.</p>'
                 if len(frame) > max_rows else "")
         cap = f"<caption>{html.escape(caption)}</caption>" if caption else ""
-        self.parts.append(f"<table>{cap}<tr>{head}</tr>{''.join(rows)}</table>{more}")
+        self._target.append(f'<div class="scroll"><table>{cap}<tr>{head}</tr>{"".join(rows)}</table></div>{more}')
         return self
 
     def figure(self, fig_or_png, caption: str = "") -> "Report":
@@ -196,7 +313,7 @@ class Report:
         """
         png = fig_or_png if isinstance(fig_or_png, bytes) else figure_png(fig_or_png)
         data = base64.b64encode(png).decode("ascii")
-        self.parts.append(f'<figure><img alt="{html.escape(caption)}" src="data:image/png;base64,{data}">'
+        self._target.append(f'<figure><img alt="{html.escape(caption)}" src="data:image/png;base64,{data}">'
                           f"<figcaption>{html.escape(caption)}</figcaption></figure>")
         return self
 
@@ -223,9 +340,10 @@ class Report:
         caveats = "".join(f"<li>{html.escape(c)}</li>" for c in (*self.caveats, *STANDING_CAVEATS))
         stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
         sub = f"<p>{html.escape(self.subtitle)}</p>" if self.subtitle else ""
+        front = f'<div class="front">{"".join(self.front_parts)}</div>' if self.front_parts else ""
         return (f'<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>{html.escape(self.title)}'
                 f"</title><style>{_CSS}</style></head><body><h1>{html.escape(self.title)}</h1>{banner}{sub}"
-                f"{''.join(self.parts)}<h2>Caveats</h2><ul>{caveats}</ul>"
+                f"{front}{''.join(self.parts)}<h2>Caveats</h2><ul>{caveats}</ul>"
                 f'<p class="small">crosswind-traci {__version__}, written {stamp}.</p></body></html>')
 
     def write(self, path: str | Path) -> Path:

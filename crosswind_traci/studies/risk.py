@@ -205,3 +205,39 @@ def interval_text(row) -> str:
     a = end(row["reading_cautious_mps"], row["status_cautious"])
     b = end(row["reading_optimistic_mps"], row["status_optimistic"])
     return f"{a}-{b} m/s" if a[0].isdigit() and b[0].isdigit() else f"{a} to {b} m/s"
+
+
+def worst_over(tolerable: pd.DataFrame, column: str = "wind_direction_deg") -> pd.DataFrame:
+    """Per class and event type, the worst of the rows that differ in ``column`` (e.g. over directions):
+    not bracketed if any is (the answer lies below that row's lowest reading), else the lowest bracketed
+    central reading, else not reached.
+
+    Parameters
+    ----------
+    tolerable : DataFrame
+        :func:`tolerable_readings` with ``by=(column,)``.
+    column : str
+        The column the worst is taken over.
+
+    Returns
+    -------
+    DataFrame
+        The chosen row of each (class, event type), with ``worst_<column>`` naming where it is and
+        ``interval`` (:func:`interval_text`).
+    """
+    rows = []
+    for _, g in tolerable.groupby(["vehicle_class", "event_type"], sort=False):
+        bad = g[g["status_central"] == NOT_BRACKETED]
+        ok = g[g["status_central"] == BRACKETED]
+        if len(bad):
+            pick = bad.sort_values("min_reading_simulated_mps").iloc[0]  # the tightest "below"
+        elif len(ok):
+            pick = ok.sort_values("reading_central_mps").iloc[0]
+        else:
+            pick = g.sort_values("max_reading_simulated_mps").iloc[0]
+        row = pick.to_dict()
+        if column in row:
+            row[f"worst_{column}"] = row.pop(column)
+        row["interval"] = interval_text(pick)
+        rows.append(row)
+    return pd.DataFrame(rows)

@@ -1,29 +1,44 @@
-"""Risk-curve study: a sweep over ``U10`` (and speed limits) -> rates by class, event type and reading.
+"""Risk-curve study: a sweep over ``U10``, wind directions and speed limits -> rates by class, event type,
+direction and reading, extended downwards until every answer is bracketed.
 
-:func:`risk_sweep` builds the sweep (so the risk curves, the closure study and the barrier study use the same
-runs and seeds); :func:`risk_curves_from_sweep` forms the curves from the sweep's dataset;
-:func:`risk_report` writes CSV tables, PNG plots and report sections.
+:class:`RiskDesign` is the study's design (so the risk curves, the closure study and the barrier study use
+the same runs and seeds); :func:`run_bracketed` runs it and, wherever some class's rate is still at or
+above the tolerable level at the lowest simulated reading of a direction, adds runs at lower ``U10`` for that
+direction (``BRACKET_STEP_MPS`` at a time, down to ``floor_mps``): a study answers "at what reading" only
+where its sweep brackets the answer (docs/studies.md). :func:`risk_curves_from_sweep` forms the curves from
+the sweep's dataset; :mod:`.risk_report` writes their tables, plots and report section.
 """
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from ..sweep.dataset import read_table
+from ..sweep.engine import run_sweep, summary
+from ..sweep.spec import parse_sweep
 from ..sweep.study_file import DEFAULT_SCENARIO  # the studies' default scenario (re-exported)
 from .policies import POLICIES
-from .rates import PER_MILLION, rate_with_interval
-from .report import Report, pyplot
-from .risk import risk_curves, tolerable_readings
-
+from .risk import risk_curves
 
 #: tolerable rate of an event [per million vehicle-km] marked on the risk curves and used for the readings at
 #: which a class reaches it: an ILLUSTRATIVE ASSUMPTION, NOT A REGULATORY VALUE (no standard or operator sets
 #: a tolerable rate of wind-induced protrusions or conflicts; a road authority would have to choose one).
 #: The demo and analysis/risk_curves.py show this level.
 TOLERABLE_PER_MVKM = 10.0
+#: the wind directions (from, clockwise from north) of the default design: the four quadrants, so that every
+#: sector of a 12-sector climate is within 45 deg of a simulated direction
+QUADRANTS_DEG = (0.0, 90.0, 180.0, 270.0)
+#: U10 of the default design [m/s]; the bracketing adds lower values where needed
+DEFAULT_U10_MPS = (10.0, 15.0, 20.0, 25.0, 30.0)
+#: the bracketing's step and its lowest U10 [m/s] (below ~5 m/s no operator restricts traffic and the
+#: anemometer's 10-min mean hardly moves vehicles: docs/references.md, "Operators' practice and field data")
+BRACKET_STEP_MPS = 5.0
+BRACKET_FLOOR_MPS = 5.0
+#: the event types whose readings the bracketing checks
+BRACKET_EVENTS = ("protrusion", "conflict", "lift_off", "sideslip")
 
 
 def _always_on_limit_kmh(policy) -> float | None:
@@ -41,10 +56,10 @@ LIMIT_POLICIES = {name: kmh for name, kmh in ((n, _always_on_limit_kmh(p)) for n
                   if kmh is not None}
 
 
-def risk_sweep(u10_mps=(15.0, 20.0, 25.0, 30.0), *, directions_deg=(0.0,), replicates: int = 2,
+def risk_sweep(u10_mps=DEFAULT_U10_MPS, *, directions_deg=QUADRANTS_DEG, replicates: int = 2,
                end_s: float = 900.0, speed_limits: bool = True, mode: str = "fast", demand_level=None,
                scenario: str | Path = DEFAULT_SCENARIO, extra_grid: dict | None = None) -> dict:
-    """The sweep table (as SWEEP.toml would hold it) of a risk-curve study.
+    """One cartesian sweep table (as SWEEP.toml would hold it) of a risk-curve study.
 
     With ``speed_limits`` the grid also runs the always-on 80 and 50 km/h limits, so that the closure study
     knows the rates under a limit; the policy is a treatment, so these runs reuse the open runs' seeds.
@@ -58,7 +73,7 @@ def risk_sweep(u10_mps=(15.0, 20.0, 25.0, 30.0), *, directions_deg=(0.0,), repli
     replicates : int
         Seeds per point.
     end_s : float
-        SUMO end time of each run [s] (the default scenario counts exposure from 300 s).
+        SUMO end time of each run [s] (the scenario's warm-up is not counted).
     speed_limits : bool
         Also run the always-on limits of :data:`LIMIT_POLICIES`.
     mode : str
@@ -86,15 +101,221 @@ def risk_sweep(u10_mps=(15.0, 20.0, 25.0, 30.0), *, directions_deg=(0.0,), repli
                       "max_retries": 1, "timeout_s": 3600.0}, "fixed": fixed, "grid": grid}
 
 
+@dataclasses.dataclass(frozen=True)
+class RiskDesign:
+    """The runs of a risk-curve study: open road over U10 x directions, speed limits over a subset.
+
+    Attributes
+    ----------
+    u10_mps : tuple of float
+        U10 of the open-road runs [m/s].
+    directions_deg : tuple of float
+        Wind directions of the open-road runs (from, clockwise from north) [deg].
+    limit_policies : tuple of str
+        Always-on speed-limit policies (:data:`LIMIT_POLICIES`) run as well.
+    limit_u10_mps : tuple of float or None
+        U10 of the limit runs (None: ``u10_mps``) [m/s].
+    limit_directions_deg : tuple of float or None
+        Directions of the limit runs (None: ``directions_deg``) [deg]; a direction without them uses the
+        open road's curve under a limit (no benefit assumed, reported).
+    lower_u10_mps : tuple of (float, float)
+        (direction, U10) pairs added by the bracketing, open road only.
+    replicates : int
+        Seeds per point.
+    end_s : float
+        SUMO end time of each run [s].
+    mode : str
+        Coupling mode.
+    demand_level : str or None
+        A named demand level of the network.
+    scenario : str
+        The base scenario.
+    """
+
+    u10_mps: tuple = DEFAULT_U10_MPS
+    directions_deg: tuple = QUADRANTS_DEG
+    limit_policies: tuple = tuple(LIMIT_POLICIES)
+    limit_u10_mps: tuple | None = None
+    limit_directions_deg: tuple | None = None
+    lower_u10_mps: tuple = ()
+    replicates: int = 2
+    end_s: float = 900.0
+    mode: str = "fast"
+    demand_level: str | None = None
+    scenario: str = str(DEFAULT_SCENARIO)
+
+    def tables(self) -> list[dict]:
+        """The design as cartesian sweep tables (:func:`risk_sweep`), whose runs :meth:`spec` joins.
+
+        Returns
+        -------
+        list of dict
+        """
+        kw = dict(replicates=self.replicates, end_s=self.end_s, speed_limits=False, mode=self.mode,
+                  demand_level=self.demand_level, scenario=self.scenario)
+        out = [risk_sweep(self.u10_mps, directions_deg=self.directions_deg, **kw)]
+        if self.limit_policies:
+            out.append(risk_sweep(self.limit_u10_mps or self.u10_mps,
+                                  directions_deg=self.limit_directions_deg or self.directions_deg,
+                                  extra_grid={"policy": list(self.limit_policies)}, **kw))
+        for direction, u10 in self.lower_u10_mps:
+            out.append(risk_sweep((u10,), directions_deg=(direction,), **kw))
+        return out
+
+    def spec(self, *, standin: bool = False, name: str = "risk_curves"):
+        """The sweep of the design: the runs of every table, once each (ids hash the parameters, so adding
+        lower U10 later never changes a run that is done).
+
+        Parameters
+        ----------
+        standin : bool
+            Run the SUMO-free stand-in instead of ``crosswind run`` (pipeline checks only).
+        name : str
+            The sweep's name.
+
+        Returns
+        -------
+        SweepSpec
+        """
+        runs, seen, spec = [], set(), None
+        for table in self.tables():
+            table["sweep"]["name"] = name
+            if standin:
+                table["sweep"]["runner"] = "standin"
+                table["sweep"].pop("scenario", None)
+            spec = parse_sweep(table, file=f"<{name} sweep>")
+            for r in spec.runs:
+                if r.run_id not in seen:
+                    seen.add(r.run_id)
+                    runs.append(r)
+        return dataclasses.replace(spec, runs=tuple(runs))
+
+    def lowest_u10(self, direction_deg: float) -> float:
+        """The lowest open-road U10 of a direction [m/s].
+
+        Parameters
+        ----------
+        direction_deg : float
+            The direction [deg].
+
+        Returns
+        -------
+        float
+        """
+        extra = [u for d, u in self.lower_u10_mps if d == direction_deg]
+        return float(min([*self.u10_mps, *extra]))
+
+
+def unbracketed(curves: pd.DataFrame, tolerable_per_mvkm: float, event_types=BRACKET_EVENTS) -> pd.DataFrame:
+    """The (class, event type, direction) whose open-road rate is at or above the tolerable level already at
+    the lowest simulated reading: where the sweep must go lower before it can answer.
+
+    Parameters
+    ----------
+    curves : DataFrame
+        :func:`risk_curves_from_sweep`.
+    tolerable_per_mvkm : float
+        The tolerable rate [per million vehicle-km].
+    event_types : sequence of str
+        The event types checked.
+
+    Returns
+    -------
+    DataFrame
+        ``vehicle_class``, ``event_type``, ``wind_direction_deg`` (NaN without directions),
+        ``lowest_reading_mps``, ``rate_per_mvkm`` there.
+    """
+    c = curves
+    if "speed_limit_kmh" in c.columns:
+        c = c[c["speed_limit_kmh"].isna()]
+    c = c[c["event_type"].isin(event_types) & (c["vehicle_km"] > 0)]
+    keys = ["vehicle_class", "event_type"] + (["wind_direction_deg"] if "wind_direction_deg" in c.columns else [])
+    g = c.groupby(keys + ["reading_mps"], as_index=False)[["count", "vehicle_km"]].sum()
+    low = g.sort_values("reading_mps").groupby(keys, as_index=False).first()
+    low["rate_per_mvkm"] = low["count"] / low["vehicle_km"] * 1e6
+    out = low[low["rate_per_mvkm"] >= tolerable_per_mvkm].rename(columns={"reading_mps": "lowest_reading_mps"})
+    if "wind_direction_deg" not in out.columns:
+        out["wind_direction_deg"] = np.nan
+    return out[["vehicle_class", "event_type", "wind_direction_deg", "lowest_reading_mps",
+                "rate_per_mvkm"]].reset_index(drop=True)
+
+
+def run_bracketed(design: RiskDesign, sweep_dir, reading_edges_mps, *, tolerable_per_mvkm: float = TOLERABLE_PER_MVKM,
+                  floor_mps: float = BRACKET_FLOOR_MPS, step_mps: float = BRACKET_STEP_MPS, workers=None,
+                  progress: bool = True, standin: bool = False, name: str = "risk_curves", say=print):
+    """Run a design (resumable), then add lower U10 for each direction that is not bracketed, until every
+    answer is bracketed or the floor is reached.
+
+    Parameters
+    ----------
+    design : RiskDesign
+        The design.
+    sweep_dir : str or Path
+        The sweep directory.
+    reading_edges_mps : array_like
+        Edges of the reading bins [m/s] (multiples of the coupling's 2 m/s exposure bins).
+    tolerable_per_mvkm : float
+        The tolerable rate [per million vehicle-km].
+    floor_mps : float
+        The lowest U10 the bracketing adds [m/s].
+    step_mps : float
+        The U10 step of each addition [m/s].
+    workers : int, optional
+        Parallel runs.
+    progress : bool
+        Show the sweep's progress bar.
+    standin : bool
+        SUMO-free stand-in runs.
+    name : str
+        The sweep's name.
+    say : callable
+        Where the progress lines go.
+
+    Returns
+    -------
+    (RiskDesign, DataFrame, SweepResult)
+        The design as finally run, its curves (:func:`risk_curves_from_sweep`) and the last sweep result.
+    """
+    while True:
+        spec = design.spec(standin=standin, name=name)
+        say(f"{name}: {len(spec.runs)} coupled runs (U10 {_u10_text(design)}; directions "
+            f"{', '.join(f'{d:g}' for d in design.directions_deg)} deg)")
+        result = run_sweep(spec, sweep_dir, workers=workers, progress=progress)
+        say(summary(result))
+        curves = risk_curves_from_sweep(sweep_dir, reading_edges_mps)
+        if result.completeness["done"] == 0 or standin:
+            return design, curves, result
+        todo = unbracketed(curves, tolerable_per_mvkm)
+        added = []
+        for d in sorted(set(todo["wind_direction_deg"].dropna())):
+            u = design.lowest_u10(d) - step_mps
+            if u >= floor_mps - 1e-9:
+                added.append((float(d), float(u)))
+        if not added:
+            return design, curves, result
+        say("not bracketed at the lowest reading: " + "; ".join(
+            f"{r.vehicle_class} {r.event_type} from {r.wind_direction_deg:g} deg at {r.lowest_reading_mps:g} m/s"
+            for r in todo.head(6).itertuples()) + (" ..." if len(todo) > 6 else "")
+            + " -> adding U10 " + ", ".join(f"{u:g} m/s from {d:g} deg" for d, u in added))
+        design = dataclasses.replace(design, lower_u10_mps=tuple(design.lower_u10_mps) + tuple(added))
+
+
+def _u10_text(design: RiskDesign) -> str:
+    low = sorted({u for _, u in design.lower_u10_mps})
+    return ", ".join(f"{u:g}" for u in low) + (" (some directions), " if low else "") + \
+        ", ".join(f"{u:g}" for u in design.u10_mps) + " m/s"
+
+
 def _runs(sweep_dir) -> pd.DataFrame:
     runs = pd.read_parquet(Path(sweep_dir) / "dataset" / "runs.parquet")
     return runs[runs["state"] == "done"]
 
 
 def risk_curves_from_sweep(sweep_dir, reading_edges_mps, *, by_feature: bool = False, confidence: float = 0.95,
-                           group_by=("policy",)) -> pd.DataFrame:
+                           group_by=("policy", "wind_direction_deg")) -> pd.DataFrame:
     """Risk curves of a finished sweep, per value of the sweep parameters in ``group_by`` that the sweep
-    varies (``policy`` by default; its always-on limits become a ``speed_limit_kmh`` column).
+    varies (``policy`` and ``wind_direction_deg`` by default; the always-on limits become a
+    ``speed_limit_kmh`` column).
 
     Parameters
     ----------
@@ -121,7 +342,8 @@ def risk_curves_from_sweep(sweep_dir, reading_edges_mps, *, by_feature: bool = F
     cols = [f"param_{g}" for g in group_by if f"param_{g}" in runs.columns]
     keep = ["run_id", *cols] + (["param_wind_speed_mps"] if "param_wind_speed_mps" in runs.columns else [])
     exposure = exposure.merge(runs[keep], on="run_id", how="inner")
-    events = events.merge(runs[["run_id", *cols]], on="run_id", how="inner")
+    events = events.merge(runs[["run_id", *cols]], on="run_id", how="inner") if len(events) else \
+        events.assign(**{c: pd.Series(dtype=object) for c in cols})
     groups = exposure.groupby(cols) if cols else [((), exposure)]
     parts = []
     for key, ex in groups:
@@ -144,6 +366,8 @@ def risk_curves_from_sweep(sweep_dir, reading_edges_mps, *, by_feature: bool = F
     out = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
     if "policy" in out.columns:
         out["speed_limit_kmh"] = out["policy"].map(lambda p: LIMIT_POLICIES.get(p, np.nan)).astype(float)
+    if "wind_direction_deg" in out.columns:
+        out["wind_direction_deg"] = out["wind_direction_deg"].astype(float)
     out.attrs["confidence"] = confidence
     return out
 
@@ -168,143 +392,3 @@ def reading_per_u10(sweep_dir) -> float:
         return float("nan")
     r = ex["anemometer_mean_mps"].astype(float) / ex["param_wind_speed_mps"].astype(float)
     return float(np.average(r, weights=ex["vehicle_km"].astype(float)))
-
-
-def plot_risk_curves(curves: pd.DataFrame, event_type: str, *, ratio: float = float("nan"),
-                     tolerable_per_mvkm: float | None = None):
-    """Rate per million vehicle-km against the reading, one line per class, 95 % Garwood bars; bins with
-    no event show their upper bound as a downward triangle.
-
-    Parameters
-    ----------
-    curves : DataFrame
-        :func:`risk_curves_from_sweep` (the open road's rows are plotted).
-    event_type : str
-        The event type.
-    ratio : float
-        Reading / U10, for a U10 axis on top (NaN: none).
-    tolerable_per_mvkm : float, optional
-        A tolerable level drawn as a line.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    plt = pyplot()
-    sub = curves[curves["event_type"] == event_type]
-    if "speed_limit_kmh" in sub.columns:
-        sub = sub[sub["speed_limit_kmh"].isna()]
-    fig, ax = plt.subplots(figsize=(7.0, 4.2))
-    for i, (cls, g) in enumerate(sub.groupby("vehicle_class")):
-        g = g.groupby("reading_mps", as_index=False)[["count", "vehicle_km"]].sum()
-        r, lo, hi = rate_with_interval(g["count"], g["vehicle_km"], scale=PER_MILLION)
-        x = g["reading_mps"].to_numpy() + (i - 2) * 0.12
-        pos = g["count"].to_numpy() > 0
-        line = ax.errorbar(x[pos], r[pos], yerr=[r[pos] - lo[pos], hi[pos] - r[pos]], marker="o", ms=4,
-                           capsize=2, lw=1, label=cls)
-        ax.plot(x[~pos], hi[~pos], "v", color=line[0].get_color(), ms=5, alpha=0.7)
-    if tolerable_per_mvkm:
-        ax.axhline(tolerable_per_mvkm, color="k", ls="--", lw=0.8, label="tolerable level")
-    ax.set_yscale("log")
-    ax.set_xlabel("anemometer reading, 10-min mean [m/s]")
-    ax.set_ylabel(f"{event_type} per million vehicle-km")
-    ax.set_title(f"{event_type}: rate with 95 % interval (triangles: upper bound of a zero count)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    if np.isfinite(ratio) and ratio > 0:
-        sec = ax.secondary_xaxis("top", functions=(lambda r: r / ratio, lambda u: u * ratio))
-        sec.set_xlabel("U10 [m/s]")
-    return fig
-
-
-def feature_summary(by_feature: pd.DataFrame, event_types=("protrusion", "conflict")) -> pd.DataFrame:
-    """Per feature kind and event type (open road, all readings and classes pooled): count, vehicle-km and
-    the rate per million vehicle-km with its Garwood interval.
-
-    Parameters
-    ----------
-    by_feature : DataFrame
-        :func:`risk_curves_from_sweep` with ``by_feature=True``.
-    event_types : sequence of str
-        The event types shown.
-
-    Returns
-    -------
-    DataFrame
-    """
-    sub = by_feature
-    if "speed_limit_kmh" in sub.columns:
-        sub = sub[sub["speed_limit_kmh"].isna()]
-    sub = sub[sub["event_type"].isin(event_types)]
-    g = sub.groupby(["feature_kind", "event_type"], as_index=False)[["count", "vehicle_km"]].sum()
-    r, lo, hi = rate_with_interval(g["count"], g["vehicle_km"], scale=PER_MILLION)
-    return g.assign(rate_per_mvkm=r, rate_per_mvkm_lo=lo, rate_per_mvkm_hi=hi)
-
-
-def risk_report(curves: pd.DataFrame, out_dir, report: Report, *, tolerable_per_mvkm: float = TOLERABLE_PER_MVKM,
-                ratio: float = float("nan"), mode: str = "fast", description: str = "",
-                by_feature: pd.DataFrame | None = None) -> dict:
-    """Write risk-curve CSVs and PNGs into ``out_dir`` and add a section to ``report``.
-
-    Parameters
-    ----------
-    curves : DataFrame
-        :func:`risk_curves_from_sweep`.
-    out_dir : str or Path
-        The output folder.
-    report : Report
-        The report the section is added to.
-    tolerable_per_mvkm : float
-        The tolerable level [per million vehicle-km] (an illustrative assumption).
-    ratio : float
-        Reading / U10 for the plots' U10 axis (:func:`reading_per_u10`).
-    mode : str
-        The runs' coupling mode (a caveat for the interactive mode).
-    description : str
-        The section's first paragraph (default: a standard one).
-    by_feature : DataFrame, optional
-        :func:`risk_curves_from_sweep` with ``by_feature=True``: adds a table by feature kind.
-
-    Returns
-    -------
-    dict
-        ``curves`` and ``tolerable`` (CSV paths) and event type -> PNG path.
-    """
-    out_dir = Path(out_dir).resolve()
-    out_dir.mkdir(parents=True, exist_ok=True)
-    curves.to_csv(out_dir / "risk_curves.csv", index=False)
-    open_curves = curves[curves["speed_limit_kmh"].isna()] if "speed_limit_kmh" in curves.columns else curves
-    tol = pd.concat([tolerable_readings(open_curves, tolerable_per_mvkm, event_type=e)
-                     for e in ("protrusion", "conflict", "lift_off", "sideslip")], ignore_index=True)
-    tol.to_csv(out_dir / "tolerable_readings.csv", index=False)
-    report.heading("Risk curves")
-    report.paragraph(description or "Rates of wind-induced events per million vehicle-km by vehicle class and "
-                     "anemometer reading, from a sweep of coupled SUMO runs over the reference wind U10.")
-    figs = {}
-    for event in ("protrusion", "conflict", "lift_off", "sideslip"):
-        if event not in set(open_curves["event_type"]):
-            continue
-        fig = plot_risk_curves(open_curves, event, ratio=ratio, tolerable_per_mvkm=tolerable_per_mvkm)
-        path = out_dir / f"risk_{event}.png"
-        fig.savefig(path, dpi=110, bbox_inches="tight")
-        report.figure(fig, f"{event} rate against the anemometer reading (U10 on the top axis)")
-        figs[event] = path
-        pyplot().close(fig)
-    summary = (open_curves.groupby(["vehicle_class", "event_type"], as_index=False)
-               .agg(events=("count", "sum"), vehicle_km=("vehicle_km", "sum")))
-    summary = summary[summary["event_type"].isin(["protrusion", "conflict", "conflict_contact", "lift_off",
-                                                  "sideslip"])]
-    report.table(summary, "Events and exposure by class (all simulated readings)")
-    if by_feature is not None and len(by_feature):
-        by_feature.to_csv(out_dir / "risk_curves_by_feature.csv", index=False)
-        report.table(feature_summary(by_feature), "Rates by feature kind (open road, all classes and readings "
-                     "pooled; per million vehicle-km with 95 % intervals)")
-    report.paragraph(f"Reading at which each class's rate reaches the tolerable level of {tolerable_per_mvkm:g} "
-                     "per million vehicle-km (an illustrative assumption, not a regulatory value): central "
-                     "estimate, and cautious (the interval's upper bound reaches it). A dash: not reached within "
-                     "the simulated readings.")
-    report.table(tol.drop(columns=["tolerable_per_mvkm"]), "Readings where rates reach the tolerable level [m/s]; "
-                 "equal to the lowest simulated reading: reached at or below it")
-    if mode != "fast":
-        report.caveat("These runs used the interactive mode: neighbours react to protruding vehicles.")
-    return {"curves": out_dir / "risk_curves.csv", "tolerable": out_dir / "tolerable_readings.csv", **figs}
