@@ -14,10 +14,18 @@ stated gust is found by bisection on the wind speed for these criteria (docs/glo
 Default gust (stated in every table): the seed paper's simulator condition, a uniform crosswind switched on
 from calm for 2 s (Maruyama & Yamazaki 2006, Fig. 12), with the default driver, and 6 s of simulated time
 after it for the overshoot. It is a property of the vehicle and driver model in that gust, **not a closure
-threshold** (docs/glossary.md: thresholds refer to anemometer readings). The search scans upwards in 5 m/s steps and
-bisects inside the first step where the criterion is met (assumed not to switch on and off within one
-step); nothing is assumed above it (a vehicle that lifts off is frozen by the physics core, so it may
-protrude at 30 m/s and not at 60 m/s).
+threshold** (docs/glossary.md: thresholds refer to anemometer readings).
+
+Wind angle: the response is largest with the wind somewhat against the direction of travel (Charuvisit et al.
+2004), so curves are computed over relative angles 60-150 deg and each class's answer is the minimum over
+angle, with the angle where it occurs (:func:`minimum_over_angle`).
+
+Two searches, the same criteria: :func:`critical_wind_speed` (one case: an upward scan in 5 m/s steps, then
+bisection in the first step where the criterion is met) and :func:`critical_wind_grid` (every vehicle speed,
+angle and gust speed of a class as one vehicle of one vectorised ``Fleet`` run: a coarse scan, then a fine
+grid inside the first coarse step where the criterion is met). Both assume the criterion does not switch on
+and off within one scan step; nothing is assumed above the first crossing (a vehicle that lifts off is
+frozen by the physics core, so it may protrude at 30 m/s and not at 60 m/s).
 """
 from __future__ import annotations
 
@@ -28,14 +36,19 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..physics import load_vehicle_class, simulate_vehicle
+from ..physics import Fleet, load_vehicle_class, simulate_vehicle
 from ..wind import pulse
-from .report import pyplot
 
 #: the criteria a characteristic curve can refer to (module docstring)
 CRITERIA = ("protrusion", "lift_off_warning", "lift_off")
 #: JH expressway lane width (and the seed paper's 3.6 m lane) [m]
 DEFAULT_LANE_WIDTH_M = 3.6
+#: relative wind angles of the curves [deg]: 60-150 (90 = the seed paper's crosswind; beyond 90 the wind
+#: has a component against the direction of travel, where the response peaks: Charuvisit et al. 2004)
+DEFAULT_ANGLES_DEG = (60.0, 75.0, 90.0, 105.0, 120.0, 135.0, 150.0)
+#: the searches' steps [m/s]: coarse scan, final resolution
+COARSE_STEP_MPS = 2.0
+FINE_STEP_MPS = 0.25
 
 
 @dataclass(frozen=True)
@@ -237,9 +250,129 @@ def critical_wind_speed(vehicle: str, speed_kmh: float, wind_angle_deg: float, c
     return 0.5 * (lo + hi)
 
 
-def characteristic_wind_curves(classes, speeds_kmh=(60.0, 80.0, 100.0, 120.0), wind_angles_deg=(90.0,),
-                               criteria=("protrusion", "lift_off_warning"), **kwargs) -> pd.DataFrame:
-    """A table of critical gust speeds: one row per class, criterion, vehicle speed and wind angle.
+def _peak_responses(vehicle: str, speed_kmh, angle_deg, wind_mps, gust: GustCase, lane_width_m: float,
+                    driver=True, on_second=None):
+    """Peak body excursion [m] and peak load transfer ratio [-] of one vehicle per (speed, angle, wind)
+    triple, all in one ``Fleet`` run (the integrator the coupling uses; the gust uniform along the body).
+
+    ``on_second`` is called after each simulated second (for a progress bar)."""
+    s = np.asarray(speed_kmh, dtype=float) / 3.6
+    u = np.asarray(wind_mps, dtype=float)
+    n = u.size
+    fleet = Fleet(capacity=n)
+    slots = fleet.add([vehicle] * n, s, 0.0, driver)
+    points = fleet.body_sample_points_m(slots)
+    used = np.isfinite(points)
+    geo = class_geometry(vehicle)
+    angle = np.radians(np.asarray(angle_deg, dtype=float))
+    unit = gust.wind(1.0)  # the idealised callables are linear in their amplitude
+    dt = 0.01  # simulate_vehicle's default output and wind-sampling step
+    peak_exc = np.full(n, -np.inf)
+    peak_ltr = np.zeros(n)
+    steps = int(round(gust.total_s / dt))
+    for k in range(steps):
+        t = k * dt
+        x = fleet.x_m[slots][:, None] - np.where(used, points, 0.0)
+        w = np.asarray(unit(x.ravel(), t), dtype=float).reshape(x.shape) * u[:, None]
+        fleet.advance(slots, dt, s, np.where(used, w, np.nan), angle)
+        peak_exc = np.maximum(peak_exc, body_excursion_m(fleet.lateral_offset_m[slots], fleet.yaw_angle_rad[slots],
+                                                         lane_width_m=lane_width_m, **geo))
+        peak_ltr = np.maximum(peak_ltr, fleet.load_transfer_ratio[slots])
+        if on_second is not None and (k + 1) % int(round(1.0 / dt)) == 0:
+            on_second()
+    return peak_exc, peak_ltr
+
+
+def _reached(criterion: str, peak_exc, peak_ltr):
+    if criterion == "protrusion":
+        return peak_exc > 0.0
+    if criterion == "lift_off_warning":
+        return peak_ltr >= 0.9
+    if criterion == "lift_off":
+        return peak_ltr >= 1.0
+    raise ValueError(f"criterion {criterion!r}; allowed: {CRITERIA}")
+
+
+def critical_wind_grid(vehicle: str, speeds_kmh, wind_angles_deg, criteria=("protrusion",), *,
+                       gust: GustCase = GustCase(), lane_width_m: float = DEFAULT_LANE_WIDTH_M,
+                       max_wind_mps: float = 60.0, coarse_step_mps: float = COARSE_STEP_MPS,
+                       step_mps: float = FINE_STEP_MPS, driver=True, on_second=None) -> pd.DataFrame:
+    """The critical gust speed of every (vehicle speed, wind angle, criterion) of one class: a coarse scan
+    up to ``max_wind_mps``, then a grid of ``step_mps`` inside the first coarse step where each criterion is
+    met (module docstring); two vectorised ``Fleet`` runs.
+
+    Parameters
+    ----------
+    vehicle : str
+        A vehicle class name.
+    speeds_kmh : sequence of float
+        Vehicle speeds [km/h].
+    wind_angles_deg : sequence of float
+        Relative wind angles [deg] (docs/glossary.md; 90: from the left).
+    criteria : sequence of str
+        Criteria of :data:`CRITERIA`.
+    gust : GustCase
+        The idealised gust.
+    lane_width_m : float
+        Lane width [m].
+    max_wind_mps : float
+        Highest gust speed tried [m/s].
+    coarse_step_mps : float
+        Step of the coarse scan [m/s].
+    step_mps : float
+        Resolution of the answer [m/s]: the lowest gust speed of the fine grid at which the criterion is met.
+    driver : bool or DriverParams
+        The driver, as ``Fleet.add`` takes it (True: the class's default).
+    on_second : callable, optional
+        Called after each simulated second of each run (progress).
+
+    Returns
+    -------
+    DataFrame
+        vehicle_class, criterion, speed_kmh, wind_angle_deg, critical_wind_mps (inf: not reached within
+        ``max_wind_mps``).
+    """
+    for c in criteria:
+        _reached(c, np.zeros(1), np.zeros(1))  # an unknown criterion fails before anything runs
+    cases = [(float(v), float(a)) for v in speeds_kmh for a in wind_angles_deg]
+    coarse = np.arange(coarse_step_mps, float(max_wind_mps) + 1e-9, coarse_step_mps)
+    if coarse.size == 0 or coarse[-1] < max_wind_mps - 1e-9:
+        coarse = np.append(coarse, float(max_wind_mps))
+    v = np.repeat([c[0] for c in cases], coarse.size)
+    a = np.repeat([c[1] for c in cases], coarse.size)
+    exc, ltr = _peak_responses(vehicle, v, a, np.tile(coarse, len(cases)), gust, lane_width_m, driver, on_second)
+    first = {}
+    for crit in criteria:
+        hit = _reached(crit, exc, ltr).reshape(len(cases), coarse.size)
+        first[crit] = np.where(hit.any(axis=1), np.argmax(hit, axis=1), -1)
+    # the fine grid: below each first coarse hit, for every case and criterion that has one
+    fine = np.arange(step_mps, coarse_step_mps - 1e-9, step_mps)
+    jobs = [(crit, i) for crit in criteria for i in range(len(cases)) if first[crit][i] >= 0]
+    found = {}
+    if jobs and fine.size:
+        lows = np.array([coarse[first[c][i]] - coarse_step_mps if first[c][i] > 0 else 0.0 for c, i in jobs])
+        winds = (lows[:, None] + fine[None, :]).ravel()
+        exc2, ltr2 = _peak_responses(vehicle, np.repeat([cases[i][0] for _, i in jobs], fine.size),
+                                     np.repeat([cases[i][1] for _, i in jobs], fine.size), winds, gust,
+                                     lane_width_m, driver, on_second)
+        for k, (crit, i) in enumerate(jobs):
+            sl = slice(k * fine.size, (k + 1) * fine.size)
+            hit = _reached(crit, exc2[sl], ltr2[sl])
+            found[(crit, i)] = float(winds[sl][np.argmax(hit)]) if hit.any() else float(coarse[first[crit][i]])
+    rows = []
+    for crit in criteria:
+        for i, (speed, angle) in enumerate(cases):
+            value = found.get((crit, i), float(coarse[first[crit][i]]) if first[crit][i] >= 0 else math.inf)
+            rows.append({"vehicle_class": vehicle, "criterion": crit, "speed_kmh": speed, "wind_angle_deg": angle,
+                         "critical_wind_mps": value})
+    return pd.DataFrame(rows)
+
+
+def characteristic_wind_curves(classes, speeds_kmh=(60.0, 80.0, 100.0, 120.0), wind_angles_deg=DEFAULT_ANGLES_DEG,
+                               criteria=("protrusion", "lift_off_warning"), *, progress: bool = True,
+                               **kwargs) -> pd.DataFrame:
+    """A table of critical gust speeds: one row per class, criterion, vehicle speed and wind angle
+    (:func:`critical_wind_grid`), with a progress bar in simulated seconds.
 
     Parameters
     ----------
@@ -248,11 +381,13 @@ def characteristic_wind_curves(classes, speeds_kmh=(60.0, 80.0, 100.0, 120.0), w
     speeds_kmh : iterable of float
         Vehicle speeds [km/h].
     wind_angles_deg : iterable of float
-        Wind angles relative to the direction of travel [deg].
+        Relative wind angles [deg].
     criteria : iterable of str
         Criteria of :data:`CRITERIA`.
+    progress : bool
+        Show a progress bar (what is simulated, in simulated seconds).
     **kwargs
-        Passed to :func:`critical_wind_speed` (``gust``, ``tolerance_mps``, ...).
+        Passed to :func:`critical_wind_grid` (``gust``, ``lane_width_m``, ``step_mps``, ...).
 
     Returns
     -------
@@ -260,92 +395,51 @@ def characteristic_wind_curves(classes, speeds_kmh=(60.0, 80.0, 100.0, 120.0), w
         vehicle_class, criterion, speed_kmh, wind_angle_deg, critical_wind_mps (inf: not reached within
         ``max_wind_mps``), gust (text), calibration (the class file's "paper" or "extrapolated").
     """
+    from tqdm import tqdm
+
+    classes = list(classes)
     gust = kwargs.get("gust", GustCase())
+    # each class: two runs (coarse scan, fine grid) of gust.total_s simulated seconds
+    bar = tqdm(total=2 * len(classes) * int(math.floor(gust.total_s)), unit="sim-s", disable=not progress,
+               desc="characteristic curves", dynamic_ncols=True)
+    parts = []
+    try:
+        for cls in classes:
+            bar.set_description(f"characteristic curves: {cls}")
+            start = bar.n
+            part = critical_wind_grid(cls, list(speeds_kmh), list(wind_angles_deg), tuple(criteria),
+                                      on_second=lambda: bar.update(1), **kwargs)
+            bar.update(max(0, start + 2 * int(math.floor(gust.total_s)) - bar.n))  # a run without a fine grid
+            part["gust"] = f"uniform from calm for {gust.duration_s:g} s (seed paper Fig. 12)"
+            part["calibration"] = getattr(load_vehicle_class(cls), "calibration", "")
+            parts.append(part)
+    finally:
+        bar.close()
+    return pd.concat(parts, ignore_index=True)
+
+
+def minimum_over_angle(table: pd.DataFrame) -> pd.DataFrame:
+    """Per class, criterion and vehicle speed: the lowest critical gust speed over the wind angles, and the
+    angle where it occurs.
+
+    Parameters
+    ----------
+    table : DataFrame
+        :func:`characteristic_wind_curves`.
+
+    Returns
+    -------
+    DataFrame
+        vehicle_class, criterion, speed_kmh, critical_wind_min_mps, at_wind_angle_deg, critical_wind_90_mps (the
+        seed paper's 90-deg value, NaN if not simulated), angles (the range searched, text).
+    """
     rows = []
-    for cls in classes:
-        calibration = getattr(load_vehicle_class(cls), "calibration", "")
-        for criterion in criteria:
-            for angle in wind_angles_deg:
-                for v in speeds_kmh:
-                    rows.append({"vehicle_class": cls, "criterion": criterion, "speed_kmh": float(v),
-                                 "wind_angle_deg": float(angle),
-                                 "critical_wind_mps": critical_wind_speed(cls, v, angle, criterion, **kwargs),
-                                 "gust": f"uniform from calm for {gust.duration_s:g} s (seed paper Fig. 12)",
-                                 "calibration": calibration})
+    for (cls, crit, v), g in table.groupby(["vehicle_class", "criterion", "speed_kmh"]):
+        i = g["critical_wind_mps"].to_numpy(float).argmin()
+        at90 = g.loc[np.isclose(g["wind_angle_deg"], 90.0), "critical_wind_mps"]
+        rows.append({"vehicle_class": cls, "criterion": crit, "speed_kmh": v,
+                     "critical_wind_min_mps": float(g["critical_wind_mps"].iloc[i]),
+                     "at_wind_angle_deg": float(g["wind_angle_deg"].iloc[i]),
+                     "critical_wind_90_mps": float(at90.iloc[0]) if len(at90) else np.nan,
+                     "angles": f"{g['wind_angle_deg'].min():g}-{g['wind_angle_deg'].max():g} deg"})
     return pd.DataFrame(rows)
-
-
-def plot_characteristic_curves(table: pd.DataFrame, criterion: str):
-    """Critical gust speed against vehicle speed, one line per class and wind angle.
-
-    Parameters
-    ----------
-    table : DataFrame
-        :func:`characteristic_wind_curves`.
-    criterion : str
-        The criterion plotted.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7.0, 4.2))
-    sub = table[table["criterion"] == criterion]
-    for (cls, angle), g in sub.groupby(["vehicle_class", "wind_angle_deg"]):
-        g = g.sort_values("speed_kmh")
-        y = g["critical_wind_mps"].replace(math.inf, np.nan)
-        ax.plot(g["speed_kmh"], y, marker="o", ms=4, label=f"{cls}, {angle:g} deg")
-    ax.set_xlabel("vehicle speed [km/h]")
-    ax.set_ylabel("critical gust speed [m/s]")
-    ax.set_title(f"characteristic wind curves: {criterion} (2-s gust from calm, default driver)")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7, ncol=2)
-    return fig
-
-
-def characteristic_report(table: pd.DataFrame, out_dir, report) -> dict:
-    """Write the table (CSV) and one plot per criterion (PNG) and add a section to ``report``.
-
-    Parameters
-    ----------
-    table : DataFrame
-        :func:`characteristic_wind_curves`.
-    out_dir : str or Path
-        The output folder.
-    report : Report
-        The report the section is added to.
-
-    Returns
-    -------
-    dict
-        Criterion -> the path of its PNG.
-    """
-    plt = pyplot()
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    table.to_csv(out_dir / "characteristic_wind_curves.csv", index=False)
-    report.heading("Characteristic wind curves")
-    report.paragraph("The gust speed at which each vehicle class just protrudes from a 3.6 m lane, or just "
-                     "unloads its windward wheels (load transfer ratio 0.9, as EN 14067-6 does for trains), "
-                     "against vehicle speed and wind angle, from the standalone vehicle-driver model. The gust "
-                     "is idealised (uniform, on from calm for 2 s, as in the seed paper's Fig. 12): these are "
-                     "properties of the vehicles, not closure thresholds. Infinity: not reached below 60 m/s "
-                     "(for protrusion, possibly because the vehicle lifts off first).")
-    paths = {}
-    for criterion in sorted(set(table["criterion"])):
-        fig = plot_characteristic_curves(table, criterion)
-        path = out_dir / f"characteristic_{criterion}.png"
-        fig.savefig(path, dpi=110, bbox_inches="tight")
-        report.figure(fig, f"characteristic wind curves, {criterion}")
-        plt.close(fig)
-        paths[criterion] = path
-    pivot = table.pivot_table(index=["vehicle_class", "criterion", "wind_angle_deg"], columns="speed_kmh",
-                              values="critical_wind_mps").reset_index()
-    pivot.columns = [c if isinstance(c, str) else f"{c:g} km/h" for c in pivot.columns]
-    report.table(pivot, "Critical gust speed [m/s] by vehicle speed")
-    extrapolated = sorted(set(table.loc[table["calibration"] != "paper", "vehicle_class"]))
-    if extrapolated:
-        report.caveat("Classes " + ", ".join(extrapolated) + " are extrapolated (not calibrated against measured "
-                      "responses): their characteristic curves are indicative.")
-    return paths

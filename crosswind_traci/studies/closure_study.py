@@ -15,9 +15,11 @@ import numpy as np
 import pandas as pd
 
 from .climate import DirectionalWeibull, load_storm, load_synthetic_year, load_weibull, record_step_s
-from .evaluate import RiskModel, Traffic, UnitCosts, evaluate_climate, evaluate_records, pareto_front, policy_regimes
+from .evaluate import Traffic, UnitCosts, evaluate_climate, evaluate_records, pareto_front, policy_regimes
+from .facts import exposed_length_km  # noqa: F401  (re-exported: the studies' exposed length)
 from .policies import POLICIES, Policy, shipped_class_heights
 from .report import Report, pyplot
+from .risk_model import DEFAULT_DRAWS, RiskModel, nearest_direction
 
 #: annual-average flow both directions and the normal demand level's mix (sumo_nets/expressway/
 #: expressway.demand.toml, level "normal", ~3400 veh/h by day; ~1300 at night): 2500 veh/h as a year-round
@@ -34,25 +36,6 @@ DEFAULT_FREE_SPEED_KMH = {"compact_car": 100.0, "light_van": 100.0, "box_truck_e
 EVENT_TYPES = ("conflict_contact", "conflict_near_miss", "lift_off", "sideslip")
 #: policies evaluated by default (the study devices always_* are not operating rules)
 DEFAULT_POLICIES = tuple(n for n in POLICIES if not n.startswith("always_"))
-
-
-def exposed_length_km(site) -> float:
-    """Length of one carriageway's road that is not in a tunnel (the road the risk curves apply to).
-
-    Parameters
-    ----------
-    site : Site
-        The site (its station range and exposure sections).
-
-    Returns
-    -------
-    float
-        [km]
-    """
-    lo, hi = site.station_range_m
-    tunnel = sum(max(0.0, min(s.end_station_m, hi) - max(s.start_station_m, lo))
-                 for s in site.exposure.sections if s.kind == "tunnel")
-    return (hi - lo - tunnel) / 1000.0
 
 
 def default_traffic(classes, class_heights_m: dict, length_km: float, flow_vph: float = DEFAULT_FLOW_VPH,
@@ -84,8 +67,50 @@ def default_traffic(classes, class_heights_m: dict, length_km: float, flow_vph: 
                    class_heights_m={c: class_heights_m.get(c, 2.0) for c in classes})
 
 
-def plot_pareto(table: pd.DataFrame, x="delay_vehicle_hours_per_year", y="accident_cost_per_year", title=""):
-    """Accident cost against delay, one point per policy, the Pareto front drawn and dominated ones hollow.
+def recommended_policy(table: pd.DataFrame) -> pd.Series:
+    """The recommended rule: of the policies on the Pareto front (not dominated in accident cost and
+    delay), the one with the lowest total cost per year (accident cost + value of the delay).
+
+    Parameters
+    ----------
+    table : DataFrame
+        :func:`.evaluate.pareto_front` of an evaluation.
+
+    Returns
+    -------
+    Series
+        Its row.
+    """
+    front = table[~table["dominated"]]
+    return (front if len(front) else table).sort_values(["cost_per_year", "delay_vehicle_hours_per_year"]).iloc[0]
+
+
+def interval_cell(value, lo, hi, digits: int = 3) -> str:
+    """A value with its 95 % interval as text, ``"12.3 (8.1-19.4)"`` (no interval: the value alone).
+
+    Parameters
+    ----------
+    value, lo, hi : float
+        The central value and its interval.
+    digits : int
+        Significant digits.
+
+    Returns
+    -------
+    str
+    """
+    fmt = (lambda v: f"{v:,.{digits}g}" if abs(v) < 10 ** digits else f"{v:,.0f}")
+    if not np.isfinite(value):
+        return "-"
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        return fmt(value)
+    return f"{fmt(value)} ({fmt(lo)}-{fmt(hi)})"
+
+
+def plot_pareto(table: pd.DataFrame, x="delay_vehicle_hours_per_year", y="accident_cost_per_year", title="",
+                currency: str = "EUR", recommended: str | None = None):
+    """Accident cost against delay, one point per policy, the Pareto front drawn, dominated ones hollow and
+    the recommended rule starred.
 
     Parameters
     ----------
@@ -95,24 +120,33 @@ def plot_pareto(table: pd.DataFrame, x="delay_vehicle_hours_per_year", y="accide
         The columns on the axes.
     title : str
         The plot's title.
+    currency : str
+        The cost data's currency (axis label).
+    recommended : str, optional
+        The recommended policy, starred.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7.0, 4.5))
+    fig, ax = plt.subplots(figsize=(7.5, 4.8))
     front = table[~table["dominated"]].sort_values(x)
-    ax.plot(front[x], front[y], "-", color="C0", lw=1, alpha=0.6, label="Pareto front")
-    ax.scatter(front[x], front[y], color="C0", zorder=3, label="not dominated")
+    ax.plot(front[x], front[y], "-", color="tab:blue", lw=1, alpha=0.6, label="Pareto front")
+    ax.scatter(front[x], front[y], color="tab:blue", marker="o", zorder=3, label="not dominated")
     dom = table[table["dominated"]]
-    ax.scatter(dom[x], dom[y], facecolors="none", edgecolors="C3", zorder=3, label="dominated")
+    ax.scatter(dom[x], dom[y], facecolors="none", edgecolors="tab:red", marker="s", zorder=3, label="dominated")
+    if recommended is not None and recommended in set(table["policy"]):
+        r = table[table["policy"] == recommended].iloc[0]
+        ax.scatter([r[x]], [r[y]], marker="*", s=220, color="gold", edgecolors="k", zorder=4,
+                   label=f"recommended: {recommended}")
     for _, r in table.iterrows():
         ax.annotate(r["policy"], (r[x], r[y]), fontsize=7, xytext=(3, 3), textcoords="offset points")
     ax.set_xlabel("delay [vehicle-hours per year]")
-    ax.set_ylabel("expected accident cost per year")
+    ax.set_ylabel(f"expected accident cost [{currency} per year]")
     ax.set_xscale("symlog", linthresh=1.0)
-    ax.set_title(title)
+    ax.set_yscale("symlog", linthresh=1.0)
+    ax.set_title(title, fontsize=10)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     return fig
@@ -128,9 +162,10 @@ def storm_replay(policy: Policy, storm: pd.DataFrame, risk: RiskModel, traffic: 
     policy : Policy
         The operating rule.
     storm : DataFrame
-        Anemometer records (:func:`.climate.read_anemometer_csv`).
+        Anemometer records (:func:`.climate.read_anemometer_csv`; ``direction_deg`` picks the curves of the
+        nearest simulated direction).
     risk : RiskModel
-        Rates by class, event type, reading and speed limit.
+        Rates by class, event type, reading, speed limit and direction.
     traffic : Traffic
         Flows and exposed length.
     event_types : sequence of str
@@ -153,13 +188,22 @@ def storm_replay(policy: Policy, storm: pd.DataFrame, risk: RiskModel, traffic: 
     u = storm["mean_mps"].to_numpy(float)
     with_policy = np.zeros(len(storm))
     open_road = np.zeros(len(storm))
+    if risk.directions:
+        mapped = nearest_direction(storm["direction_deg"].to_numpy(float), risk.directions)
+        groups = [(float(d), mapped == d) for d in risk.directions]
+    else:
+        groups = [(None, np.ones(len(storm), bool))]
     for c in traffic.classes:
         vkm = traffic.flow_vph[c] * traffic.exposed_length_km * h
         for e in event_types:
-            r_open = risk.rate_per_vkm(c, e, u)
-            r = r_open.copy()
-            for v in np.unique(limit[np.isfinite(limit)]):
-                r = np.where(limit == v, risk.rate_per_vkm(c, e, u, v), r)
+            r_open = np.zeros(len(storm))
+            r = np.zeros(len(storm))
+            for d, at in groups:
+                r_open[at] = risk.rate_per_vkm(c, e, u[at], direction_deg=d)
+                r[at] = r_open[at]
+                for v in np.unique(limit[np.isfinite(limit)]):
+                    lim = at & (limit == v)
+                    r[lim] = risk.rate_per_vkm(c, e, u[lim], v, direction_deg=d)
             open_road += vkm * r_open
             with_policy += vkm * r * ~closed * ~banned[c]
     out["expected_events_open"] = open_road
@@ -209,13 +253,15 @@ def closure_study(curves: pd.DataFrame, out_dir, report: Report, *, climate: Dir
                   records: pd.DataFrame | None = None, storm: pd.DataFrame | None = None,
                   traffic: Traffic | None = None, costs: UnitCosts = UnitCosts(), policies=DEFAULT_POLICIES,
                   length_km: float | None = None, class_heights_m: dict | None = None,
-                  storm_policies=("jh_25", "great_belt", "hokkaido_gust")) -> dict:
+                  storm_policies=("jh_25", "great_belt", "hokkaido_gust"), draws: int = DEFAULT_DRAWS,
+                  seed: int = 0, dispersion=None) -> dict:
     """Evaluate policies on a site climate, write CSV/PNG into ``out_dir`` and add sections to ``report``.
 
     Parameters
     ----------
     curves : DataFrame
-        Risk curves (:func:`.risk_study.risk_curves_from_sweep`), per speed limit where simulated.
+        Risk curves (:func:`.risk_study.risk_curves_from_sweep`), per speed limit and wind direction where
+        simulated.
     out_dir : str or Path
         The output folder.
     report : Report
@@ -233,61 +279,117 @@ def closure_study(curves: pd.DataFrame, out_dir, report: Report, *, climate: Dir
     policies : sequence of str or Policy
         The policies evaluated (names of ``POLICIES`` or policies).
     length_km : float, optional
-        Exposed road length for the default traffic [km] (default 9.2).
+        Exposed road length for the default traffic [km] (default: the default scenario's site,
+        :func:`.facts.exposed_length_km`).
     class_heights_m : dict, optional
         Class -> body height [m] for bans of class groups (default: the shipped classes').
     storm_policies : sequence of str
         The policies whose storm replay is shown.
+    draws : int
+        Draws of the risk model for the 95 % intervals (0: none).
+    seed : int
+        Seed of the draws.
+    dispersion : float or dict, optional
+        Dispersion factor of the draws (:func:`.uncertainty.replicate_dispersion`; default 1, Poisson).
 
     Returns
     -------
     dict
-        ``weibull`` and ``records`` (the per-policy tables of the two methods), ``storm`` (policy -> replay).
+        ``weibull`` and ``records`` (the per-policy tables of the two methods), ``storm`` (policy -> replay),
+        ``recommended`` (the row of :func:`recommended_policy`, frequency method) and ``risk`` (the model).
     """
     out_dir = Path(out_dir).resolve()
     out_dir.mkdir(parents=True, exist_ok=True)
     climate = climate or load_weibull()
     records = load_synthetic_year() if records is None else records
     storm = load_storm() if storm is None else storm
-    risk = RiskModel.from_curves(curves)
+    risk = RiskModel.from_curves(curves, draws=draws, seed=seed, dispersion=dispersion)
     classes = sorted(set(curves["vehicle_class"]))
     heights = class_heights_m or shipped_class_heights()
     if traffic is None:
-        traffic = default_traffic(classes, heights, length_km if length_km is not None else 9.2)
+        if length_km is None:
+            from ..coupling.scenario import load_scenario
+            from ..network.site import load_site
+            from ..sweep.study_file import DEFAULT_SCENARIO
+
+            sc = load_scenario(DEFAULT_SCENARIO)
+            length_km = exposed_length_km(load_site(sc.site_file, net_file=sc.net_file))
+        traffic = default_traffic(classes, heights, length_km)
     chosen = [POLICIES[p] if isinstance(p, str) else p for p in policies]
     freq = pareto_front(evaluate_climate(chosen, climate, risk, traffic, costs, event_types=EVENT_TYPES))
     series = pareto_front(evaluate_records(chosen, records, risk, traffic, costs, event_types=EVENT_TYPES))
     freq.to_csv(out_dir / "policies_weibull.csv", index=False)
     series.to_csv(out_dir / "policies_year_records.csv", index=False)
+    best = recommended_policy(freq)
     no_benefit = sorted(risk.missing_limits)  # before the storm replays, which may ask for other limits
-    _report_policies(report, chosen, freq, series, climate, records, traffic, costs, out_dir)
+    _report_policies(report, chosen, freq, series, climate, records, traffic, costs, out_dir, best, risk)
     replays = _storm_replays(report, storm_policies, storm, risk, traffic, out_dir)
     _report_caveats(report, risk, no_benefit, freq, curves)
-    return {"weibull": freq, "records": series, "storm": replays}
+    return {"weibull": freq, "records": series, "storm": replays, "recommended": best, "risk": risk,
+            "traffic": traffic, "costs": costs, "climate": climate}
 
 
-def _report_policies(report, chosen, freq, series, climate, records, traffic, costs, out_dir: Path) -> None:
+def policy_table(table: pd.DataFrame, currency: str = "EUR") -> pd.DataFrame:
+    """The report's view of an evaluation: per policy, incidents, conflicts and cost per year with their 95 %
+    intervals as text, closure, ban and speed-limit hours, delay, and whether it is dominated.
+
+    Parameters
+    ----------
+    table : DataFrame
+        :func:`.evaluate.pareto_front` of an evaluation.
+    currency : str
+        The cost data's currency.
+
+    Returns
+    -------
+    DataFrame
+        Headers with units.
+    """
+    def cell(r, col):
+        return interval_cell(r[col], r.get(f"{col}_lo", np.nan), r.get(f"{col}_hi", np.nan))
+
+    rows = []
+    for _, r in table.iterrows():
+        rows.append({"policy": r["policy"], "incidents [per year]": cell(r, "incidents_per_year"),
+                     "conflicts [per year]": cell(r, "conflicts_per_year"),
+                     "closure [h/year]": r["closure_hours_per_year"], "ban [h/year]": r["ban_hours_per_year"],
+                     "speed limit [h/year]": r["speed_limit_hours_per_year"],
+                     "delay [veh-h/year]": r["delay_vehicle_hours_per_year"],
+                     f"cost [{currency}/year]": cell(r, "cost_per_year"), "dominated": "yes" if r["dominated"] else ""})
+    return pd.DataFrame(rows)
+
+
+def _report_policies(report, chosen, freq, series, climate, records, traffic, costs, out_dir: Path, best,
+                     risk) -> None:
     """The policies, their per-year tables by both methods and the Pareto plot."""
     plt = pyplot()
-    cols = ["policy", "conflict_contact_per_year", "conflict_near_miss_per_year", "lift_off_per_year",
-            "sideslip_per_year", "closure_hours_per_year", "delay_vehicle_hours_per_year", "cost_per_year",
-            "dominated"]
+    labels = {c: c for c in policy_table(freq.head(1), costs.currency).columns}
     report.heading("Closure thresholds and operating rules")
+    directions = (f"; the curves of {len(risk.directions)} simulated wind directions "
+                  f"({', '.join(f'{d:g}' for d in risk.directions)} deg) each serve the climate's sectors nearest "
+                  "to them" if risk.directions else "")
     report.paragraph(
-        f"Each rule is applied to the site's wind climate ({climate.name}: {climate.description or 'directional Weibull'}) "
-        f"with traffic of {sum(traffic.flow_vph.values()):.0f} vehicles/h on {traffic.exposed_length_km:.1f} km of exposed "
-        f"road; events per year follow from the risk curves. Costs: {costs.currency} "
-        + ", ".join(f"{k} {v:,.0f}" for k, v in costs.per_event.items())
-        + f"; value of time {costs.value_of_time_per_vehicle_hour:g} per vehicle-hour (configurable).")
+        f"Each rule is applied to the site's wind climate ({climate.name}: {climate.description or 'directional Weibull'}, "
+        f"{len(climate.sectors)} direction sectors{directions}) with traffic of {sum(traffic.flow_vph.values()):.0f} "
+        f"vehicles/h on {traffic.exposed_length_km:.1f} km of exposed road; events per year follow from the risk "
+        f"curves. Costs in {costs.currency}: "
+        + ", ".join(f"{k.replace('_', ' ')} {v:,.0f} {costs.currency}" for k, v in costs.per_event.items())
+        + f"; value of time {costs.value_of_time_per_vehicle_hour:g} {costs.currency} per vehicle-hour "
+          "(assumptions, configurable).")
     report.bullets([p.name + ": " + p.description + (f" [{p.source}]" if p.source else "") for p in chosen])
-    report.table(freq[cols], "Per year, frequency method (Weibull climate; rules act at their thresholds)")
-    fig = plot_pareto(freq, title="trade-off: accident cost against delay (Weibull climate)")
+    report.table(policy_table(freq, costs.currency), "Per year, frequency method (Weibull climate; rules act at their thresholds): "
+                 "compare each rule's incidents and cost with the open road's, in brackets the 95 % intervals from "
+                 "the runs' counts", labels=labels)
+    fig = plot_pareto(freq, title="trade-off: expected accident cost against delay (Weibull climate)",
+                      currency=costs.currency, recommended=str(best["policy"]))
     fig.savefig(out_dir / "pareto_weibull.png", dpi=110, bbox_inches="tight")
-    report.figure(fig, "Pareto front: hollow red markers are dominated policies (another is no worse in both "
-                       "and better in one)")
+    report.figure(fig, "Pareto front: rules to the lower left are better in both; hollow red squares are dominated "
+                       "(another rule is no worse in both and better in one); the star is the recommended rule, the "
+                       "front's lowest total cost (accident cost + value of the delay).")
     plt.close(fig)
-    report.table(series[cols], "Per year, time-series method (one year of 10-min records, with each rule's lag, "
-                               "hysteresis and minimum duration)")
+    report.table(policy_table(series, costs.currency), "Per year, time-series method (one year of 10-min records with each rule's "
+                 "lag, hysteresis and minimum duration): a rule whose numbers differ much from the frequency "
+                 "method's acts on few, clustered readings", labels=labels)
     report.paragraph(f"The year of records reaches {records['mean_mps'].max():.1f} m/s (10-min mean) and "
                      f"{records['gust_mps'].max():.1f} m/s (gust) at most: rules above these readings never act in it, "
                      "which the frequency method, with its tail, does not show.")
@@ -324,10 +426,15 @@ def _report_caveats(report, risk, no_benefit, freq, curves) -> None:
     if float(freq["extrapolated_hours_per_year"].max()) > 0:
         report.caveat(f"{freq['extrapolated_hours_per_year'].max():.2g} hours per year lie above the highest "
                       "simulated reading; there the highest bin's rate is used.")
-    lowest = float(curves.loc[curves["count"] > 0, "reading_lo_mps"].min()) if (curves["count"] > 0).any() else np.nan
-    if np.isfinite(lowest):
-        report.caveat(f"Below the lowest simulated reading bin ({lowest:g} m/s) the rates are taken as zero; if the "
-                      "curves are not already near zero there, the events of the (many) hours with lower readings "
-                      "are missing and the open road's events are underestimated: extend the sweep to lower U10.")
+    below = float(freq["below_range_events_per_year"].max()) if "below_range_events_per_year" in freq else 0.0
+    if below > 0:
+        report.alert(f"Up to {below:.3g} expected events per year come from readings below the lowest simulated "
+                     "bin of a curve that still has events there: its rate is held down to calm (an upper bound, "
+                     "never 0). Extend the sweep to lower U10 to replace this by simulated rates.")
+    report.caveat("Rates between simulated readings are interpolated; below a curve's lowest bin its rate is held "
+                  "(0 only where the lowest bin has no event); above the highest bin the highest bin's rate is "
+                  "held. The 95 % intervals combine every rate's Poisson uncertainty (Jeffreys posterior of the "
+                  "runs' counts, widened by the replicates' dispersion where measured), including what bins "
+                  "without events cannot rule out.")
     report.caveat("The frequency method ignores the rules' lag, hysteresis and minimum durations; the "
                   "time-series method includes them but only for the readings in the record.")

@@ -52,3 +52,24 @@ def test_paper_car_protrudes_near_fig12_thresholds():
     u80 = critical_wind_speed("compact_car", 80.0, 90.0, "protrusion", gust=GustCase(), tolerance_mps=0.5)
     u120 = critical_wind_speed("compact_car", 120.0, 90.0, "protrusion", gust=GustCase(), tolerance_mps=0.5)
     assert 18.0 <= u80 <= 26.0 and 8.0 <= u120 <= 16.0 and u120 < u80
+
+
+def test_grid_search_agrees_with_the_bisection_and_finds_the_minimum_over_angle():
+    # the vectorised grid and the one-case bisection use the same Fleet and criterion: they agree within
+    # their resolutions (0.25 m/s fine grid, 0.25 m/s bisection tolerance)
+    grid = ch.critical_wind_grid("compact_car", [100.0], [90.0, 120.0], ("protrusion",), max_wind_mps=40.0)
+    u90 = grid.loc[grid["wind_angle_deg"] == 90.0, "critical_wind_mps"].item()
+    assert u90 == pytest.approx(critical_wind_speed("compact_car", 100.0, 90.0, "protrusion", tolerance_mps=0.25),
+                                abs=0.5)
+    low = ch.minimum_over_angle(grid).iloc[0]
+    assert low["critical_wind_min_mps"] == grid["critical_wind_mps"].min()
+    assert low["at_wind_angle_deg"] == grid.loc[grid["critical_wind_mps"].idxmin(), "wind_angle_deg"]
+    assert low["critical_wind_90_mps"] == u90 and low["angles"] == "90-120 deg"
+
+
+def test_minimum_over_angle_on_a_synthetic_table():
+    table = pd.DataFrame({"vehicle_class": "van", "criterion": "protrusion", "speed_kmh": 80.0,
+                          "wind_angle_deg": [60.0, 90.0, 120.0, 150.0], "critical_wind_mps": [12.0, 9.0, 7.5, math.inf]})
+    low = ch.minimum_over_angle(table).iloc[0]
+    assert low["critical_wind_min_mps"] == 7.5 and low["at_wind_angle_deg"] == 120.0 and low["critical_wind_90_mps"] == 9.0
+    assert ch.DEFAULT_ANGLES_DEG[0] == 60.0 and ch.DEFAULT_ANGLES_DEG[-1] == 150.0
