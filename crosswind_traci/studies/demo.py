@@ -1,12 +1,17 @@
-"""The demonstration study: small risk curves, closure thresholds and barrier placement on the default network.
+"""The demonstration study (the README's main job), and the full study one option away.
 
-    python -m crosswind_traci.studies.demo [--out results/demo] [--workers N] [--standin]
+    python -m crosswind_traci.studies.demo [--out results/demo] [--scenario SCENARIO.toml] [--workers N]
+        [--counted 120] [--full] [--standin] [--no-progress]
 
-Runs in a few minutes on 2 cores: a sweep of coupled runs of the default scenario (U10 15-30 m/s; open
-road and an always-on 80 km/h limit), the characteristic wind curve of the calibrated car, every library
-policy on the synthetic site climate, and three barrier layouts at U10 = 25 m/s; writes CSV tables, PNG plots
-and one self-contained report.html labelled "demonstration, not for decisions", and prints its path.
-``--standin`` replaces `crosswind run` by the SUMO-free stand-in (synthetic events: pipeline checks only).
+On the default network in about four minutes on 2 cores: coupled SUMO runs over U10 and the four wind
+quadrants (extended to lower U10 wherever an answer is not bracketed), an 80 km/h limit, the characteristic
+curves of every class over wind angles 60-150 deg, every library rule on the site's directional climate with
+its Pareto front, and three barrier layouts. It prints and writes, first in ``report.html``, the reading per
+class and event type at which the tolerable level is reached (bracketed, or said not to be), the recommended
+rule with its cost, and the comparison with operators' practice; CSV tables and PNG plots go next to it.
+``--full`` runs the full study instead (hours: U10 5-30 m/s, 15 min counted, 2 replicates, both limits in
+every direction, every characteristic speed, every barrier layout). ``--standin`` replaces ``crosswind
+run`` by the SUMO-free stand-in (synthetic events: pipeline checks only).
 """
 from __future__ import annotations
 
@@ -17,18 +22,26 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from ..coupling.scenario import load_scenario
 from ..errors import ConfigError
 from ..network.site import load_site
-from ..sweep.engine import run_sweep, summary
-from ..sweep.spec import parse_sweep
+from ..physics import load_vehicle_class
+from ..sweep.dataset import read_table
 from . import barriers
-from .characteristic import characteristic_report, characteristic_wind_curves
-from .closure_study import closure_study, exposed_length_km
-from .report import Report
-from .risk_study import (DEFAULT_SCENARIO, TOLERABLE_PER_MVKM, reading_per_u10, risk_curves_from_sweep, risk_report,
-                         risk_sweep)
+from .characteristic import DEFAULT_ANGLES_DEG, characteristic_wind_curves
+from .characteristic_report import characteristic_report
+from .closure_study import closure_study
+from .facts import duration_text, run_facts, site_facts
+from .policies import shipped_class_heights
+from .report import Report, pyplot
+from .risk_report import risk_report
+from .risk_study import (DEFAULT_SCENARIO, TOLERABLE_PER_MVKM, RiskDesign, reading_per_u10, risk_curves_from_sweep,
+                         run_bracketed)
+from .site_map import plot_site_map
+from .summary import add_summary, summary_lines, summary_tables
+from .uncertainty import dispersion_map, replicate_dispersion
 
 #: multiples of the coupling's 2 m/s exposure bins (WIND_BIN_WIDTH_MPS), so that events (binned here by their
 #: reading) and exposure (binned by the coupling) fall in the same bins
@@ -36,94 +49,189 @@ READING_EDGES_MPS = np.arange(0.0, 44.0, 2.0)
 #: the barrier study file and the layouts the demonstration compares
 BARRIER_STUDY = Path(__file__).resolve().parents[2] / "analysis" / "sweeps" / "barriers.toml"
 DEMO_LAYOUTS = ("none", "exposed_features", "bridge_gaps_at_towers")
+#: counted simulated time per run of the demonstration and of the full study [s]
+DEMO_COUNTED_S = 120.0
+FULL_COUNTED_S = 900.0
 
 
-def _spec(table: dict, name: str, standin: bool):
-    if standin:
-        table = {**table, "sweep": {**table["sweep"], "runner": "standin"}}
-        table["sweep"].pop("scenario", None)
-    return parse_sweep(table, file=f"<demo {name} sweep>")
+def demo_design(scenario, counted_s: float, full: bool) -> RiskDesign:
+    """The risk-curve design of the demonstration or of the full study.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The base scenario (its warm-up sets the runs' end time).
+    counted_s : float
+        Counted simulated time per run [s].
+    full : bool
+        The full study: U10 5-30 m/s, 2 replicates, the 80 and 50 km/h limits in every direction.
+
+    Returns
+    -------
+    RiskDesign
+    """
+    end_s = scenario.begin_s + scenario.warmup_s + counted_s
+    if full:
+        return RiskDesign(u10_mps=(5.0, 10.0, 15.0, 20.0, 25.0, 30.0), replicates=2, end_s=end_s,
+                          scenario=str(scenario.file))
+    return RiskDesign(u10_mps=(10.0, 15.0, 20.0, 25.0), limit_policies=("always_80kmh",),
+                      limit_u10_mps=(15.0, 20.0, 25.0), limit_directions_deg=(0.0,), replicates=1, end_s=end_s,
+                      scenario=str(scenario.file))
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="crosswind-demo", description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="results/demo", help="output folder (default results/demo)")
+    parser.add_argument("--scenario", default=str(DEFAULT_SCENARIO), help="base scenario (default: the expressway)")
     parser.add_argument("--workers", type=int, default=None, help="parallel runs (default: cores)")
-    parser.add_argument("--end", type=float, default=420.0,
-                        help="SUMO end time of each run [s]; the default scenario counts from 300 s")
+    parser.add_argument("--counted", type=float, default=None,
+                        help=f"counted simulated time per run after the scenario's warm-up [s] (default "
+                             f"{DEMO_COUNTED_S:g}; {FULL_COUNTED_S:g} with --full)")
+    parser.add_argument("--full", action="store_true", help="the full study (hours) instead of the demonstration")
     parser.add_argument("--standin", action="store_true", help="SUMO-free stand-in runs (pipeline check)")
     parser.add_argument("--no-progress", action="store_true")
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    report = _report(args)
-    curves = _risk_curves(args, out, report)
-    # the characteristic wind curve of the calibrated car (fast)
-    table = characteristic_wind_curves(["compact_car"], speeds_kmh=(60.0, 80.0, 100.0, 120.0),
-                                       wind_angles_deg=(90.0,), criteria=("protrusion",), tolerance_mps=0.5)
-    characteristic_report(table, out / "characteristic", report)
-    scenario = load_scenario(DEFAULT_SCENARIO)
+    scenario = load_scenario(args.scenario)
     site = load_site(scenario.site_file, net_file=scenario.net_file)
-    closure_study(curves, out / "closure", report, length_km=exposed_length_km(site))
-    _barriers(args, out, report)
+    facts = site_facts(site, scenario)
+    counted = args.counted if args.counted is not None else (FULL_COUNTED_S if args.full else DEMO_COUNTED_S)
+    if counted <= 0:
+        raise ConfigError("--counted", counted, "a counted time > 0 s")
+    report = _report(args, facts)
+    say = print
+    say(f"[1/5] risk curves on {facts.title_text()}")
+    design, curves, risk_dir, dispersion = _risk_curves(args, demo_design(scenario, counted, args.full), out, report)
+    say("[2/5] site map")
+    _site_map(site, risk_dir, out, report)
+    say("[3/5] characteristic curves of every class over wind angles "
+        f"{DEFAULT_ANGLES_DEG[0]:g}-{DEFAULT_ANGLES_DEG[-1]:g} deg")
+    classes = sorted(set(curves["vehicle_class"])) if len(curves) else []
+    _characteristic(args, classes, facts, out, report)
+    say("[4/5] closure rules on the site's directional climate")
+    closure = closure_study(curves, out / "closure", report, length_km=facts.exposed_length_km,
+                            dispersion=dispersion)
+    say("[5/5] wind-barrier layouts")
+    _barriers(args, scenario, site, counted, out, report)
+    worst = pd.read_csv(out / "risk" / "tolerable_readings_worst_direction.csv")
+    heights = shipped_class_heights()
+    masses = {c: float(load_vehicle_class(c).mass_kg) for c in classes if c in heights}
+    tables = summary_tables(worst, curves, closure, {c: heights.get(c, 2.0) for c in classes}, masses)
+    runs = run_facts(risk_dir)
+    add_summary(report, tables, facts=facts, design_text=_design_text(design, runs),
+                tolerable_per_mvkm=TOLERABLE_PER_MVKM, currency=closure["costs"].currency)
+    for line in summary_lines(tables, tolerable_per_mvkm=TOLERABLE_PER_MVKM, currency=closure["costs"].currency):
+        print(line)
     report.paragraph(f"Computed in {time.perf_counter() - t0:.0f} s.")
     path = report.write(out / "report.html")
     print(f"report: {path.resolve()}")
     return 0
 
 
-def _report(args) -> Report:
-    """The demonstration's report with its introduction."""
-    report = Report("Crosswind risk, closure thresholds and wind barriers on the default expressway",
-                    demonstration=True,
-                    subtitle="A small study on crosswind-traci's default network (a 12.6 km mountain expressway "
-                             "with a 1.4 km suspension bridge), a synthetic site climate and stated unit costs.")
+def _design_text(design: RiskDesign, runs: dict) -> str:
+    low = sorted({u for _, u in design.lower_u10_mps})
+    u10 = sorted(set(design.u10_mps) | set(low))
+    return (f"{runs['runs']} coupled SUMO runs: U10 {', '.join(f'{u:g}' for u in u10)} m/s from "
+            f"{', '.join(f'{d:g}' for d in design.directions_deg)} deg"
+            + (f" ({', '.join(f'{u:g}' for u in low)} m/s only where an answer was not yet bracketed)" if low else "")
+            + f", {design.replicates} replicate(s), {duration_text(runs['counted_s'])} counted after a warm-up of "
+            f"{duration_text(runs['warmup_s'])} each ({', '.join(runs['modes']) or design.mode} mode); the same "
+            "seeds for every treatment (common random numbers).")
+
+
+def _report(args, facts) -> Report:
+    """The report with its introduction."""
+    kind = "Full study" if args.full else "Demonstration study"
+    report = Report(f"Crosswind risk, closure rules and wind barriers: {facts.title_text()}",
+                    demonstration=not args.full,
+                    subtitle=f"{kind} of {facts.scenario_name} ({facts.scenario_file}) with a synthetic site climate "
+                             "and stated unit costs. " + (facts.site_description or ""))
     if args.standin:
         report.caveat("STAND-IN RUNS: the events of this report are synthetic draws, not simulations; the "
                       "report only checks the pipeline.")
-    report.heading("What was simulated")
-    report.bullets([
-        "Coupled SUMO runs of the default scenario (peak traffic, both carriageways, wind from the north across "
-        "the road) at U10 = 15, 20, 25 and 30 m/s, on the open road and with an 80 km/h limit in force, "
-        f"{args.end - 300:.0f} s each after a 300 s warm-up; fast coupling mode.",
-        "The same seeds for each treatment (speed limit, barrier layout): common random numbers.",
-        "The characteristic wind curve of the calibrated compact car from the standalone model.",
-        "Every library operating rule evaluated on the shipped synthetic site climate (a directional Weibull "
-        "climate and one synthetic year of 10-minute records) and one synthetic storm.",
-        "Barrier layouts at U10 = 25 m/s (none, the exposed features, the bridge with gaps at the towers, and "
-        "every barrier candidate for the search of the best layout of a given length).",
-    ])
     return report
 
 
-def _risk_curves(args, out: Path, report: Report):
-    """The risk-curve sweep (open road and an always-on 80 km/h limit), its curves and report section."""
+def _risk_curves(args, design: RiskDesign, out: Path, report: Report):
+    """The risk-curve sweep (bracketed), its curves, the replicates' dispersion and the report section."""
     risk_dir = out / "sweeps" / "risk"
-    spec = _spec(risk_sweep((15.0, 20.0, 25.0, 30.0), replicates=1, end_s=args.end, speed_limits=False,
-                            extra_grid={"policy": ["open", "always_80kmh"]}), "risk", args.standin)
-    result = run_sweep(spec, risk_dir, workers=args.workers, progress=not args.no_progress)
-    print(summary(result))
+    design, curves, result = run_bracketed(design, risk_dir, READING_EDGES_MPS, tolerable_per_mvkm=TOLERABLE_PER_MVKM,
+                                           workers=args.workers, progress=not args.no_progress, standin=args.standin)
     if result.completeness["done"] == 0:
         raise ConfigError("demo", str(risk_dir), "at least one completed run (see the sweep's completeness.json)")
-    curves = risk_curves_from_sweep(risk_dir, READING_EDGES_MPS)
+    runs = pd.read_parquet(risk_dir / "dataset" / "runs.parquet")
+    runs = runs[runs["state"] == "done"]
+    events = read_table(risk_dir, "events")
+    if "event_type" not in events:
+        events["event_type"] = pd.Series([], dtype=object)
+        events["vehicle_class"] = pd.Series([], dtype=object)
+    disp = replicate_dispersion(events, read_table(risk_dir, "exposure"), runs)
+    disp.to_csv(out / "replicate_dispersion.csv", index=False)
     by_feature = None if args.standin else risk_curves_from_sweep(risk_dir, READING_EDGES_MPS, by_feature=True)
+    runs_info = run_facts(risk_dir)
     risk_report(curves, out / "risk", report, tolerable_per_mvkm=TOLERABLE_PER_MVKM, ratio=reading_per_u10(risk_dir),
-                by_feature=by_feature)
-    return curves
+                by_feature=by_feature, description=(
+                    "Rates of wind-induced events per million vehicle-km by vehicle class, wind direction and "
+                    f"anemometer reading: {_design_text(design, runs_info)}"))
+    if (disp["dof"] == 0).all():
+        report.caveat("One replicate per point: the spread of counts between runs beyond Poisson could not be "
+                      "measured and is assumed Poisson (dispersion 1) in the intervals.")
+    return design, curves, risk_dir, dispersion_map(disp)
 
 
-def _barriers(args, out: Path, report: Report) -> None:
-    """Barrier placement: a small selection of the layouts of the barrier study file (not with stand-in runs)."""
-    study = barriers.load_study(BARRIER_STUDY)
-    keep = [lay for lay in study.layouts if lay.name in DEMO_LAYOUTS]
-    study = dataclasses.replace(study, layouts=tuple(keep), end_s=args.end, wind_speed_mps=(25.0,), replicates=1)
+def _site_map(site, risk_dir: Path, out: Path, report: Report) -> None:
+    """The site map with where the risk runs' events happen."""
+    events = read_table(risk_dir, "events")
+    fig = plot_site_map(site, events)
+    (out / "site").mkdir(parents=True, exist_ok=True)
+    fig.savefig(out / "site" / "site_map.png", dpi=100, bbox_inches="tight")
+    report.heading("The site and where events happen")
+    report.figure(fig, "Top: the road in plan, coloured by exposure (tunnel, bridge deck, viaduct, embankment, "
+                       "cutting), with its features and anemometers; circles: events per 200 m of road, all risk "
+                       "runs pooled. Below: the same events along each carriageway by chainage, stacked by class: "
+                       "look for the stretches that carry most of them.")
+    pyplot().close(fig)
+
+
+def _characteristic(args, classes, facts, out: Path, report: Report) -> None:
+    """The characteristic curves of every class (a smaller grid in the demonstration)."""
+    if not classes:
+        return
+    kw = {} if args.full else dict(speeds_kmh=(80.0, 100.0), wind_angles_deg=(60.0, 90.0, 120.0, 150.0),
+                                   criteria=("protrusion",), max_wind_mps=46.0, step_mps=0.5)
+    table = characteristic_wind_curves(classes, lane_width_m=facts.lane_width_m, progress=not args.no_progress, **kw)
+    characteristic_report(table, out / "characteristic", report, lane_width_m=facts.lane_width_m)
+
+
+def _barriers(args, scenario, site, counted: float, out: Path, report: Report) -> None:
+    """Barrier placement: the layouts of the barrier study file that fit the site (not with stand-in runs)."""
     if args.standin:
         report.paragraph("Barrier placement is not shown with stand-in runs (they ignore the site).")
-    else:
-        report.heading("Wind-barrier placement (the sections below, up to the caveats)")
-        barriers.run_study(study, out / "barriers", workers=args.workers, progress=not args.no_progress,
-                           report=report, demonstration=True)
+        return
+    study = barriers.load_study(BARRIER_STUDY)
+    keep = [lay for lay in study.layouts if args.full or lay.name in DEMO_LAYOUTS]
+    fitting = []
+    for lay in keep:
+        try:
+            barriers.layout_site(site, lay, file=study.file)
+        except ConfigError:
+            continue
+        fitting.append(lay)
+    skipped = [lay.name for lay in keep if lay not in fitting]
+    if len(fitting) < 2:
+        report.heading("Wind-barrier placement")
+        report.paragraph(f"Not run: the barrier study's layouts do not fit {site.name} ({', '.join(skipped)}).")
+        return
+    study = dataclasses.replace(study, scenario=Path(scenario.file), layouts=tuple(fitting),
+                                end_s=scenario.begin_s + scenario.warmup_s + counted,
+                                **({} if args.full else {"wind_speed_mps": (25.0,), "replicates": 1}))
+    report.heading("Wind-barrier placement (the sections below, up to the caveats)")
+    if skipped:
+        report.paragraph(f"Layouts that do not fit {site.name} were left out: {', '.join(skipped)}.")
+    barriers.run_study(study, out / "barriers", workers=args.workers, progress=not args.no_progress,
+                       report=report, demonstration=True)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -154,27 +154,23 @@ def _interval(draws, central):
 
 
 def _class_events(risk, c, e, mean, limit, limits, weight_by_dir):
-    """Expected events of class c and type e, their draws, and the part from below the simulated range."""
-    total, below = 0.0, 0.0
-    draws = None
+    """Expected events of class c and type e, their draws, the unresolved total (bins without events) and
+    the part from below the simulated range."""
+    total, below, unresolved = 0.0, 0.0, 0.0
+    draws = np.zeros(risk.n_draws)
     for d, weight in weight_by_dir.items():
-        open_rate = risk.rate_per_vkm(c, e, mean, direction_deg=d)
-        rate = np.where(np.isnan(limit), open_rate, 0.0)
-        rd = risk.rate_draws(c, e, mean, direction_deg=d) if risk.n_draws else None
-        if rd is not None:
-            rd = np.where(np.isnan(limit)[:, None], rd, 0.0)
-        low = np.where(np.isnan(limit), mean < risk.lowest_mps(c, e, direction_deg=d), False)
-        for v in limits:
-            at = limit == v
-            rate = np.where(at, risk.rate_per_vkm(c, e, mean, v, direction_deg=d), rate)
-            if rd is not None:
-                rd = np.where(at[:, None], risk.rate_draws(c, e, mean, v, direction_deg=d), rd)
-            low = np.where(at, mean < risk.lowest_mps(c, e, v, direction_deg=d), low)
-        total += float(weight @ rate)
-        below += float((weight * low) @ rate)
-        if rd is not None:
-            draws = weight @ rd if draws is None else draws + weight @ rd
-    return total, draws, below
+        for v in [None, *limits]:
+            at = np.isnan(limit) if v is None else limit == v
+            w = np.where(at, weight, 0.0)
+            if not np.any(w):
+                continue
+            t, dr, un = risk.weighted_sum(c, e, mean, w, v, direction_deg=d)
+            low = mean < risk.lowest_mps(c, e, v, direction_deg=d)
+            t_low = risk.weighted_sum(c, e, mean, w * low, v, direction_deg=d)[0] if np.any(low & at) else 0.0
+            total, below, unresolved = total + t, below + t_low, unresolved + un
+            if dr.size:
+                draws = draws + dr
+    return total, draws, unresolved, below
 
 
 def _accumulate(policy, risk: RiskModel, traffic: Traffic, costs: UnitCosts, mean, gust, hours_by_dir: dict,
@@ -185,6 +181,7 @@ def _accumulate(policy, risk: RiskModel, traffic: Traffic, costs: UnitCosts, mea
     detour_h = (policy.closure.detour_delay_s if policy.closure is not None else 600.0) / 3600.0
     hold = policy.closure is not None and policy.closure.hold
     events = {e: 0.0 for e in event_types}
+    unresolved = {e: 0.0 for e in event_types}
     event_draws = {e: np.zeros(risk.n_draws) for e in event_types}
     by_class, incidents_by_class = {}, {}
     below_range = 0.0
@@ -197,20 +194,18 @@ def _accumulate(policy, risk: RiskModel, traffic: Traffic, costs: UnitCosts, mea
         moving = ~closed & ~banned[c]
         weight_by_dir = {d: h * moving * vkm_per_h for d, h in hours_by_dir.items()}
         ev_c = 0.0
-        inc_c, inc_draws = 0.0, np.zeros(risk.n_draws)
+        inc_c, inc_draws, inc_un = 0.0, np.zeros(risk.n_draws), 0.0
         for e in event_types:
-            n_e, draws, below = _class_events(risk, c, e, mean, limit, limits, weight_by_dir)
+            n_e, draws, un, below = _class_events(risk, c, e, mean, limit, limits, weight_by_dir)
             events[e] += n_e
+            unresolved[e] += un
             ev_c += n_e
             below_range += below
-            if draws is not None:
-                event_draws[e] = event_draws[e] + draws
+            event_draws[e] = event_draws[e] + draws
             if e in INCIDENT_EVENTS:
-                inc_c += n_e
-                if draws is not None:
-                    inc_draws = inc_draws + draws
+                inc_c, inc_draws, inc_un = inc_c + n_e, inc_draws + draws, inc_un + un
         by_class[c] = ev_c
-        incidents_by_class[c] = (inc_c, *_interval(inc_draws, inc_c))
+        incidents_by_class[c] = (inc_c, *_interval(inc_draws, inc_c), inc_un)
         diverted = banned[c] & ~closed if hold else banned[c] | closed
         delay["detour"] += float(np.sum(hours * diverted * q * detour_h))
         v_free = traffic.free_speed_kmh[c]
@@ -237,12 +232,14 @@ def _accumulate(policy, risk: RiskModel, traffic: Traffic, costs: UnitCosts, mea
     for e, v in events.items():
         row[f"{e}_per_year"] = v
         row[f"{e}_per_year_lo"], row[f"{e}_per_year_hi"] = _interval(event_draws[e], v)
+        row[f"{e}_per_year_unresolved"] = unresolved[e]
     for name, members in (("incidents", INCIDENT_EVENTS), ("conflicts", CONFLICT_EVENTS)):
         kept = [e for e in members if e in events]
         if kept:
             v = sum(events[e] for e in kept)
             row[f"{name}_per_year"] = v
             row[f"{name}_per_year_lo"], row[f"{name}_per_year_hi"] = _interval(sum(event_draws[e] for e in kept), v)
+            row[f"{name}_per_year_unresolved"] = sum(unresolved[e] for e in kept)
     row |= {"closure_hours_per_year": closure_hours, "ban_hours_per_year": ban_hours,
             "speed_limit_hours_per_year": limit_hours,
             "delay_detour_vehicle_hours": delay["detour"], "delay_holding_vehicle_hours": delay["holding"],
@@ -254,8 +251,9 @@ def _accumulate(policy, risk: RiskModel, traffic: Traffic, costs: UnitCosts, mea
     row["cost_per_year_lo"] = row["accident_cost_per_year_lo"] + time_cost
     row["cost_per_year_hi"] = row["accident_cost_per_year_hi"] + time_cost
     row |= {f"events_{c}_per_year": v for c, v in by_class.items()}
-    for c, (v, lo, hi) in incidents_by_class.items():
-        row |= {f"incidents_{c}_per_year": v, f"incidents_{c}_per_year_lo": lo, f"incidents_{c}_per_year_hi": hi}
+    for c, (v, lo, hi, un) in incidents_by_class.items():
+        row |= {f"incidents_{c}_per_year": v, f"incidents_{c}_per_year_lo": lo, f"incidents_{c}_per_year_hi": hi,
+                f"incidents_{c}_per_year_unresolved": un}
     return row
 
 
@@ -295,7 +293,8 @@ def evaluate_climate(policies, climate: DirectionalWeibull, risk: RiskModel, tra
     -------
     DataFrame
         One row per policy: events per year with their 95 % intervals (``<e>_per_year``, ``_lo``, ``_hi``;
-        ``incidents_per_year`` and ``conflicts_per_year`` summed), closure, ban and speed-limit hours,
+        ``incidents_per_year`` and ``conflicts_per_year`` summed) and what bins without events leave
+        unresolved (``_unresolved``, :mod:`.risk_model`), closure, ban and speed-limit hours,
         delays and costs per year (``closure_hours_per_year``, ``delay_vehicle_hours_per_year``,
         ``cost_per_year``, ...), per-class incidents, ``below_range_events_per_year`` and the ``method``.
     """

@@ -13,12 +13,16 @@ A curve is the table's rows of one (class, event type, speed limit, direction): 
   evaluation reports the events that come from below the simulated range (``below_range_events_per_year``);
 - above the highest bin: the highest bin's rate held, the hours there reported as ``extrapolated_hours``.
 
-Intervals: each row's rate is drawn from the Jeffreys posterior of a Poisson rate, Gamma(k + 1/2, x) for k
-events in x vehicle-km, widened by a dispersion factor phi >= 1 (quasi-Poisson: Gamma((k + 1/2) / phi,
-x / phi), same mean, phi times the variance) where the replicates show more spread than Poisson
-(:func:`crosswind_traci.studies.uncertainty.dispersion_by_class`). Every total of the evaluation is a linear
+Intervals: each row with k > 0 events in x vehicle-km has its rate drawn from the Jeffreys posterior of a
+Poisson rate, Gamma(k + 1/2, x), widened by a dispersion factor phi >= 1 (quasi-Poisson: Gamma((k + 1/2) /
+phi, x / phi), same mean, phi times the variance) where the replicates show more spread than Poisson
+(:func:`crosswind_traci.studies.uncertainty.replicate_dispersion`). Every total of the evaluation is a linear
 function of the rates, so its draws are the same linear function of the rate draws, and its 95 % interval
-is their 2.5 and 97.5 % quantiles.
+is their 2.5 and 97.5 % quantiles: the sampling uncertainty of the events the runs saw. A row with no event
+says only that its rate is below its Garwood upper bound (3.69 / x): what the runs' exposure cannot rule out
+is reported apart, as the ``unresolved`` total of those bounds over the simulated readings
+(:meth:`RiskModel.weighted_sum`), never mixed into the interval (over a year of low-wind hours it would
+swamp it; below the lowest simulated reading it is not extended).
 
 Directions: a model with a ``direction_deg`` column (the simulated wind directions, from, clockwise from
 north) answers for any direction with the curves of the nearest simulated one (:func:`nearest_direction`);
@@ -30,6 +34,7 @@ import numpy as np
 import pandas as pd
 
 from .. import seeds
+from .rates import poisson_interval
 
 #: draws of every rate for the intervals of the evaluation's totals (a 95 % interval's ends are the 2.5 and
 #: 97.5 % quantiles: 400 draws put ~10 draws beyond each end)
@@ -132,6 +137,7 @@ class RiskModel:
         self.directions = tuple(sorted(set(t["direction_deg"].astype(float)))) if "direction_deg" in t else ()
         self.n_draws = int(draws)
         self._draws = self._draw_rates(int(draws), seed, dispersion) if draws else None
+        self._unresolved = self._unresolved_rates()
         self._cache: dict = {}
         self.top_mps = float(t["reading_hi_mps"].max())
         self.missing_limits: set = set()
@@ -178,11 +184,21 @@ class RiskModel:
         else:
             phi = np.full(len(t), max(1.0, float(dispersion or 1.0)))
         rng = seeds.generator(seed, "risk-model-draws")
-        ok = x > 0
+        ok = (x > 0) & (k > 0)
         out = np.zeros((len(t), n))
         shape = (k[ok] + 0.5) / phi[ok]
         out[ok] = rng.gamma(shape[:, None], (phi[ok] / x[ok])[:, None], size=(int(ok.sum()), n))
         return out
+
+    def _unresolved_rates(self) -> np.ndarray:
+        """Per row: the Garwood 95 % upper bound of a row with no event [1/vehicle-km], 0 for the others."""
+        t = self.table
+        if not {"count", "vehicle_km"} <= set(t.columns):
+            return np.zeros(len(t))
+        k = t["count"].to_numpy(float)
+        x = t["vehicle_km"].to_numpy(float)
+        upper = poisson_interval(np.zeros(1))[1][0]
+        return np.where((k == 0) & (x > 0), upper / np.where(x > 0, x, 1.0), 0.0)
 
     def _curve(self, vehicle_class: str, event_type: str, speed_limit_kmh, direction_deg):
         """(lo, hi, row indices) of one curve, with the fallbacks of the class docstring."""
@@ -277,6 +293,45 @@ class RiskModel:
         if lo.size == 0:
             return np.zeros((u.size, self.n_draws))
         return interpolation_weights(lo, hi, u) @ self._draws[rows]
+
+    def weighted_sum(self, vehicle_class: str, event_type: str, reading_mps, weight, speed_limit_kmh=None,
+                     direction_deg=None):
+        """sum_j weight_j rate(u_j), its draws, and what bins without events leave unresolved.
+
+        Parameters
+        ----------
+        vehicle_class : str
+            The class.
+        event_type : str
+            The event type.
+        reading_mps : array_like
+            Anemometer 10-minute means u_j [m/s], 1-D.
+        weight : array_like
+            Weights w_j (e.g. hours x vehicle-km per hour) [vehicle-km], shaped as ``reading_mps``.
+        speed_limit_kmh : float, optional
+            The limit in force.
+        direction_deg : float, optional
+            The wind direction (from) [deg].
+
+        Returns
+        -------
+        (float, ndarray, float)
+            The expected total, its draws ((draws,); empty without draws) and the unresolved total: the
+            weights times the Garwood upper bounds of the bins without events, inside the simulated readings
+            (module docstring).
+        """
+        u = np.atleast_1d(np.asarray(reading_mps, dtype=float))
+        w = np.atleast_1d(np.asarray(weight, dtype=float))
+        lo, hi, rows = self._curve(vehicle_class, event_type, speed_limit_kmh, direction_deg)
+        if lo.size == 0 or not np.any(w):
+            return 0.0, np.zeros(self.n_draws), 0.0
+        weights = interpolation_weights(lo, hi, u)
+        coef = w @ weights  # (bins,): the weight of each bin's rate
+        total = float(coef @ self.table["rate_per_vkm"].to_numpy(float)[rows])
+        draws = coef @ self._draws[rows] if self._draws is not None else np.zeros(0)
+        inside = (u >= lo[0]) & (u < hi[-1])
+        unresolved = float((w * inside) @ weights @ self._unresolved[rows])
+        return total, draws, unresolved
 
     def lowest_mps(self, vehicle_class: str, event_type: str, speed_limit_kmh=None, direction_deg=None) -> float:
         """The lower edge of a curve's lowest bin [m/s] (inf without a curve): below it the rate is held.

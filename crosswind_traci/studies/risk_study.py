@@ -153,13 +153,13 @@ class RiskDesign:
         """
         kw = dict(replicates=self.replicates, end_s=self.end_s, speed_limits=False, mode=self.mode,
                   demand_level=self.demand_level, scenario=self.scenario)
-        out = [risk_sweep(self.u10_mps, directions_deg=self.directions_deg, **kw)]
+        out = [risk_sweep(self.u10_mps, directions_deg=self.directions_deg, extra_grid={"policy": ["open"]}, **kw)]
         if self.limit_policies:
             out.append(risk_sweep(self.limit_u10_mps or self.u10_mps,
                                   directions_deg=self.limit_directions_deg or self.directions_deg,
                                   extra_grid={"policy": list(self.limit_policies)}, **kw))
         for direction, u10 in self.lower_u10_mps:
-            out.append(risk_sweep((u10,), directions_deg=(direction,), **kw))
+            out.append(risk_sweep((u10,), directions_deg=(direction,), extra_grid={"policy": ["open"]}, **kw))
         return out
 
     def spec(self, *, standin: bool = False, name: str = "risk_curves"):
@@ -338,7 +338,9 @@ def risk_curves_from_sweep(sweep_dir, reading_edges_mps, *, by_feature: bool = F
     """
     events = read_table(sweep_dir, "events")
     exposure = read_table(sweep_dir, "exposure")
-    runs = _runs(sweep_dir)
+    runs = _runs(sweep_dir).copy()
+    if "param_policy" in runs.columns:  # a run without a policy parameter is the open road
+        runs["param_policy"] = runs["param_policy"].fillna("open")
     cols = [f"param_{g}" for g in group_by if f"param_{g}" in runs.columns]
     keep = ["run_id", *cols] + (["param_wind_speed_mps"] if "param_wind_speed_mps" in runs.columns else [])
     exposure = exposure.merge(runs[keep], on="run_id", how="inner")

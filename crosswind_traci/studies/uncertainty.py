@@ -46,8 +46,9 @@ def replicate_dispersion(events: pd.DataFrame, exposure: pd.DataFrame, runs: pd.
         ``dispersion_measured`` (the Pearson estimate, NaN without degrees of freedom), ``dof``.
     """
     design = [c for c in DESIGN_PARAMETERS if c in runs.columns]
-    cells = runs[["run_id", *design]].astype(str)
-    cells["cell"] = cells[design].agg("|".join, axis=1) if design else ""
+    cells = runs[["run_id", *design]].copy()
+    cells["run_id"] = cells["run_id"].astype(str)
+    cells["cell"] = [("|".join(str(v) for v in row) if design else "") for row in cells[design].itertuples(index=False)]
     vkm = exposure.groupby(["run_id", "vehicle_class"])["vehicle_km"].sum().rename("x").reset_index()
     vkm = vkm.merge(cells[["run_id", "cell"]], on="run_id")
     rows = []

@@ -105,6 +105,8 @@ def main(argv: list[str] | None = None) -> int:
     (out / "conflicts.xml").write_text('<?xml version="1.0"?>\n<crosswindConflicts synthetic="true"/>\n')
     (out / "run.json").write_text(json.dumps({"complete": True, "seed": args.seed, "synthetic": True,
                                               "wind_speed_mps": u10, "end_s": end_s, "checksum": checksum,
+                                              "counted_from_s": 0.0, "end_time_s": end_s,
+                                              "mode": str(args.mode or "standin"),
                                               "seconds": time.perf_counter() - t0}, indent=1))
     return 0
 

@@ -3,6 +3,7 @@ and one real end-to-end comparison on common random numbers."""
 import math
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -156,6 +157,45 @@ def test_candidate_effects_count_events_inside_each_stretch(site):
     assert out.loc[c.name, "protrusion_without"] == 2 and out.loc[c.name, "protrusion_with"] == 1
     assert out.loc[c.name, "protrusion_avoided_per_h"] == pytest.approx(2.0)  # (2 - 1) / 0.5 h
     assert out.loc[c.name, "conflict_avoided_per_h"] == pytest.approx(2.0)
+
+
+def test_short_and_long_candidates_are_charged_with_the_drift_past_their_ends():
+    """A barrier's own drift: vehicles trimmed to its shelter drift where the full wind returns, just past its
+    end, until their drivers re-trim. Counting only the stretch credits a short barrier with avoided events
+    that reappear behind it; charging the re-trim length past the end does not."""
+    from types import SimpleNamespace
+
+    def cand(name, a, b):
+        return SimpleNamespace(name=name, carriageway="EB", start_chainage_m=a, end_chainage_m=b, length_m=b - a)
+
+    short, long_ = cand("short", 1000.0, 1100.0), cand("long", 3000.0, 5000.0)
+    site = SimpleNamespace(barrier_candidates=(short, long_))
+    rows = []
+    # without barriers: one protrusion every 50 m along the whole road
+    rows += [("none", x) for x in np.arange(0.0, 7000.0, 50.0)]
+    # with both built: none inside the stretches, elsewhere as before, plus 6 drift protrusions 100-300 m past
+    # each end (inside the re-trim length of 417 m at 100 km/h, T_i = 5 s)
+    rows += [("all_candidates", x) for x in np.arange(0.0, 7000.0, 50.0)
+             if not (1000.0 <= x <= 1100.0 or 3000.0 <= x <= 5000.0)]
+    rows += [("all_candidates", x) for end in (1100.0, 5000.0) for x in np.linspace(1.0, 200.0, 6) + end + 100.0]
+    ev = pd.DataFrame([{"layout": lay, "event_type": "protrusion", "direction": "EB", "chainage_m": x,
+                        "vehicle_class": "compact_car"} for lay, x in rows])
+    out = B.candidate_effects(ev, site, hours_none=1.0, hours_all=1.0, event_types=("protrusion",)).set_index("candidate")
+    retrim = B.retrim_length_m("compact_car")
+    assert retrim == pytest.approx(3 * 5.0 * 100 / 3.6)
+    assert out.loc["short", "downstream_m"] == pytest.approx(retrim)
+    # inside only: the short barrier "avoids" its 3 events; charged with its drift it adds 3 (6 drift events)
+    assert out.loc["short", "protrusion_inside_without"] - out.loc["short", "protrusion_inside_with"] == 3
+    assert out.loc["short", "protrusion_avoided_per_h"] == pytest.approx(3 - 6)
+    # the long barrier keeps most of its benefit: 41 inside, 6 drift events past its end
+    assert out.loc["long", "protrusion_avoided_per_h"] == pytest.approx(41 - 6)
+    assert out.loc["long", "protrusion_avoided_per_h"] > 0 > out.loc["short", "protrusion_avoided_per_h"]
+    # each event is charged once: an event past the short barrier but beyond the long one's start belongs to it
+    near = pd.DataFrame([{"layout": "all_candidates", "event_type": "protrusion", "direction": "EB",
+                          "chainage_m": 3010.0, "vehicle_class": "light_van"}])  # van: 833 m, still the long one's
+    two = B.candidate_effects(near, SimpleNamespace(barrier_candidates=(cand("a", 2500.0, 2900.0), long_)), 1.0, 1.0,
+                              event_types=("protrusion",)).set_index("candidate")
+    assert two.loc["a", "protrusion_with"] == 0 and two.loc["long", "protrusion_with"] == 1
 
 
 # ------------------------------------------------------------------ the search

@@ -108,9 +108,10 @@ def test_draws_give_intervals_that_hold_the_central_value_and_widen_with_dispers
     # 10 events: the interval is about Garwood's for 10 (4.8-18.4), scaled to the year
     k_lo, k_hi = r["lift_off_per_year_lo"] / r["lift_off_per_year"] * 10, r["lift_off_per_year_hi"] / r["lift_off_per_year"] * 10
     assert 4.3 < k_lo < 6.0 and 16.0 < k_hi < 19.5
-    # no contact seen in 1e4 vehicle-km: 0 expected, but an upper bound above 0 (what the exposure cannot
-    # rule out, over every hour of the year)
-    assert r["conflict_contact_per_year"] == 0.0 and r["conflict_contact_per_year_hi"] > 0.0
+    # no contact seen in 1e4 vehicle-km: 0 expected with no sampling spread, but what the exposure cannot rule
+    # out (the Garwood upper bound 3.69 / 1e4 per vkm over the simulated readings) is reported apart
+    assert r["conflict_contact_per_year"] == 0.0 and r["conflict_contact_per_year_hi"] == 0.0
+    assert r["conflict_contact_per_year_unresolved"] == pytest.approx(8766.0 * 2000 * 3.6889 / 1e4, rel=1e-3)
     assert r["incidents_lorry_per_year"] == r["lift_off_per_year"]
     assert r["cost_per_year_lo"] <= r["cost_per_year"] <= r["cost_per_year_hi"]
     wide = run(dispersion=4.0)

@@ -9,7 +9,7 @@ protrusions avoided per km of barrier, cost, and the best layout for a given len
 from __future__ import annotations
 
 from .effects import (DEFAULT_COST_PER_M, DEFAULT_DISCOUNT_RATE, DEFAULT_LIFE_YEARS, annuity_factor, best_subset,
-                      candidate_effects, count_table, layout_effects)
+                      candidate_effects, count_table, layout_effects, retrim_length_m)
 from .layouts import (ALL_CANDIDATES, DEFAULT_POROSITY, EXPOSED_KINDS, Layout, barrier_length_m, candidates_layout,
                       layout_features, layout_site, parse_layout, write_layout_site)
 from .report import WHERE_BIN_M, protrusions_by_chainage, summary_text, write_outputs
@@ -19,5 +19,5 @@ __all__ = ["ALL_CANDIDATES", "DEFAULT_COST_PER_M", "DEFAULT_DISCOUNT_RATE", "DEF
            "EXPOSED_KINDS", "WHERE_BIN_M", "BarrierStudy", "Layout", "annuity_factor", "barrier_length_m",
            "best_subset", "candidate_effects", "candidates_layout", "count_table", "layout_effects",
            "layout_features", "layout_site", "load_results", "load_study", "parse_layout", "parse_study",
-           "prepare_layouts", "protrusions_by_chainage", "run_study", "summary_text", "sweep_table",
+           "prepare_layouts", "protrusions_by_chainage", "retrim_length_m", "run_study", "summary_text", "sweep_table",
            "write_layout_site", "write_outputs"]

@@ -10,10 +10,14 @@ bridge wind screens) and its annualised cost (capital recovery factor, 30 years 
 
 The search (:func:`best_subset`) picks, among the site's barrier candidates, the subset of total length
 <= L that avoids the most events. Each candidate's effect is measured by one run with every candidate built
-(``all_candidates``) against ``none``: the events inside each candidate's stretch
-(:func:`candidate_effects`). A barrier changes the wind only over its own stretch (site.Barrier: recovery
-inside its ends), so the effects add up over disjoint candidates; the subset is found exhaustively (2^n,
-n <= 20) or greedily by avoided events per metre.
+(``all_candidates``) against ``none`` (:func:`candidate_effects`): the events inside its stretch **and
+downstream of it over the drivers' re-trim length** (:func:`retrim_length_m`). A barrier changes the wind only
+over its own stretch (site.Barrier: recovery inside its ends), but the drivers do not: a vehicle trimmed to the
+sheltered wind meets the full wind again at the barrier's end and drifts until its driver has re-trimmed,
+so a barrier's protrusions just past its end (and at its gaps) are its own. Each event is charged to the
+nearest candidate upstream of it on its carriageway whose window reaches it (windows end where the next
+candidate starts), so the effects still add up over the candidates; the subset is found exhaustively
+(2^n, n <= 20) or greedily by avoided events per metre.
 """
 from __future__ import annotations
 
@@ -23,8 +27,16 @@ import numpy as np
 import pandas as pd
 
 from ...errors import ConfigError
+from ...physics import default_driver
 from ..rates import rate_with_interval
 from .layouts import ALL_CANDIDATES
+
+#: trim time constants a driver needs to re-trim after the wind changes (below 0.1 m of drift after 3:
+#: docs/wind.md, barrier ends)
+RETRIM_TIME_CONSTANTS = 3.0
+#: speed at which the re-trim length is travelled where a class's speed is not given [km/h] (the default
+#: network's limit)
+RETRIM_SPEED_KMH = 100.0
 
 #: barrier cost per metre of barrier (one carriageway side) [currency units]: assumption, the order of
 #: magnitude of bridge wind screens; configurable in barriers.toml (study.cost_per_m) and on the CLI
@@ -142,16 +154,61 @@ def count_table(runs: pd.DataFrame, events: pd.DataFrame, exposure: pd.DataFrame
     return pd.DataFrame(rows)
 
 
+def retrim_length_m(vehicle_class: str, speed_kmh: float = RETRIM_SPEED_KMH,
+                    time_constants: float = RETRIM_TIME_CONSTANTS) -> float:
+    """How far a class's driver travels while re-trimming after the wind changes (a barrier's end).
+
+    Parameters
+    ----------
+    vehicle_class : str
+        A vehicle class (its default driver's trim time constant T_i).
+    speed_kmh : float
+        The speed [km/h].
+    time_constants : float
+        Trim time constants needed [-].
+
+    Returns
+    -------
+    float
+        time_constants x T_i x speed [m] (0 for a driver without trim).
+    """
+    return float(time_constants * default_driver(vehicle_class).trim_time_constant_s * speed_kmh / 3.6)
+
+
+def _charged_to(events: pd.DataFrame, candidates, retrim_m: dict, default_m: float) -> np.ndarray:
+    """For each event, the index of the candidate it is charged to (-1: none; module docstring)."""
+    out = np.full(len(events), -1)
+    direction = events["direction"].astype(str).to_numpy()
+    chainage = events["chainage_m"].to_numpy(float)
+    reach = np.array([retrim_m.get(str(c), default_m) for c in events.get("vehicle_class", pd.Series([""] * len(events)))],
+                     dtype=float) if len(events) else np.zeros(0)
+    by_cw: dict = {}
+    for i, c in enumerate(candidates):
+        by_cw.setdefault(c.carriageway, []).append(i)
+    for cw, idx in by_cw.items():
+        idx = sorted(idx, key=lambda i: candidates[i].start_chainage_m)
+        on = direction == cw
+        for k, i in enumerate(idx):
+            c = candidates[i]
+            stop = candidates[idx[k + 1]].start_chainage_m if k + 1 < len(idx) else np.inf
+            inside = on & (chainage >= c.start_chainage_m) & (chainage <= c.end_chainage_m)
+            downstream = on & (chainage > c.end_chainage_m) & (chainage <= np.minimum(c.end_chainage_m + reach, stop)) \
+                & (chainage < stop)
+            out[inside | downstream] = i
+    return out
+
+
 def candidate_effects(events: pd.DataFrame, site, hours_none: float, hours_all: float, *,
                       baseline: str = "none", measured: str = ALL_CANDIDATES,
-                      event_types=("protrusion", "conflict")) -> pd.DataFrame:
-    """Each candidate's avoided events per hour: events inside its stretch (by carriageway = ``direction``
-    and ``chainage_m``) in the baseline runs minus those in the all-candidates runs.
+                      event_types=("protrusion", "conflict"), retrim_m: dict | None = None) -> pd.DataFrame:
+    """Each candidate's avoided events per hour, charged with what changes downstream of it: the events
+    inside its stretch and over the drivers' re-trim length past its end (module docstring), by carriageway
+    = ``direction`` and ``chainage_m``, in the baseline runs minus those in the all-candidates runs.
 
     Parameters
     ----------
     events : DataFrame
-        Events with ``layout``, ``event_type``, ``direction`` and ``chainage_m``.
+        Events with ``layout``, ``event_type``, ``direction``, ``chainage_m`` and ``vehicle_class``.
     site : Site
         The site and its barrier candidates.
     hours_none : float
@@ -164,24 +221,45 @@ def candidate_effects(events: pd.DataFrame, site, hours_none: float, hours_all: 
         The layout with every candidate built.
     event_types : sequence of str
         The event types counted.
+    retrim_m : dict, optional
+        Class -> re-trim length [m] (default :func:`retrim_length_m` of each class in ``events`` at
+        :data:`RETRIM_SPEED_KMH`; the longest of them for an event without a class).
 
     Returns
     -------
     DataFrame
-        One row per candidate: its stretch, ``<e>_without``, ``<e>_with`` and ``<e>_avoided_per_h``.
+        One row per candidate: its stretch, ``downstream_m`` (the longest re-trim window used past its end,
+        cut at the next candidate), ``<e>_without`` / ``<e>_with`` (charged events), ``<e>_inside_without`` /
+        ``<e>_inside_with`` (inside the stretch only) and ``<e>_avoided_per_h``.
     """
+    candidates = list(site.barrier_candidates)
+    if retrim_m is None:
+        retrim_m = {}
+        for cls in sorted(set(events["vehicle_class"].astype(str))) if "vehicle_class" in events else []:
+            try:
+                retrim_m[cls] = retrim_length_m(cls)
+            except (ConfigError, KeyError, FileNotFoundError, ValueError):
+                continue
+    default_m = max(retrim_m.values()) if retrim_m else 0.0
+    charged = _charged_to(events, candidates, retrim_m, default_m)
     rows = []
-    for c in site.barrier_candidates:
+    for i, c in enumerate(candidates):
+        same = [o for o in candidates if o.carriageway == c.carriageway and o.start_chainage_m > c.start_chainage_m]
+        stop = min((o.start_chainage_m for o in same), default=np.inf)
+        row = {"candidate": c.name, "carriageway": c.carriageway, "start_chainage_m": c.start_chainage_m,
+               "end_chainage_m": c.end_chainage_m, "length_m": c.length_m,
+               "downstream_m": float(max(0.0, min(default_m, stop - c.end_chainage_m)))}
         inside = (events["direction"] == c.carriageway) & (events["chainage_m"] >= c.start_chainage_m) & \
                  (events["chainage_m"] <= c.end_chainage_m)
-        row = {"candidate": c.name, "carriageway": c.carriageway, "start_chainage_m": c.start_chainage_m,
-               "end_chainage_m": c.end_chainage_m, "length_m": c.length_m}
         for e in event_types:
-            is_e = inside & (events["event_type"] == e)
-            k0 = int((is_e & (events["layout"] == baseline)).sum())
-            k1 = int((is_e & (events["layout"] == measured)).sum())
+            is_e = (events["event_type"] == e).to_numpy()
+            mine = is_e & (charged == i)
+            k0 = int((mine & (events["layout"] == baseline).to_numpy()).sum())
+            k1 = int((mine & (events["layout"] == measured).to_numpy()).sum())
             row[f"{e}_without"] = k0
             row[f"{e}_with"] = k1
+            row[f"{e}_inside_without"] = int((inside & is_e & (events["layout"] == baseline)).sum())
+            row[f"{e}_inside_with"] = int((inside & is_e & (events["layout"] == measured)).sum())
             row[f"{e}_avoided_per_h"] = (k0 / hours_none if hours_none > 0 else np.nan) - \
                                         (k1 / hours_all if hours_all > 0 else np.nan)
         rows.append(row)

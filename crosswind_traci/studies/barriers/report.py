@@ -8,11 +8,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..facts import duration_text, run_facts, site_facts
 from ..report import pyplot
+from ..style import distinct_styles
 from .effects import annuity_factor
 from .layouts import ALL_CANDIDATES, barrier_length_m
 
-def _plot_layouts(effects: pd.DataFrame):
+
+def _plot_layouts(effects: pd.DataFrame, currency: str = "EUR"):
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.2))
     x = np.arange(len(effects))
@@ -20,7 +23,8 @@ def _plot_layouts(effects: pd.DataFrame):
     for i, e in enumerate(("protrusion", "conflict")):
         r = effects[f"{e}_per_h"].to_numpy(float)
         ax.errorbar(x + (i - 0.5) * 0.22, r, yerr=[r - effects[f"{e}_per_h_lo"], effects[f"{e}_per_h_hi"] - r],
-                    fmt="o", capsize=3, label=e + ("s (fast mode: upper bound)" if e == "conflict" else "s"))
+                    fmt="os"[i], color=("tab:blue", "tab:red")[i], capsize=3,
+                    label=e + ("s (fast mode: upper bound)" if e == "conflict" else "s"))
     ax.set_xticks(x, effects["layout"], rotation=35, ha="right", fontsize=8)
     ax.set_ylabel("events per hour of traffic (95 % Poisson interval)")
     ax.set_title("events by layout, same wind and traffic (CRN)", fontsize=10)
@@ -29,14 +33,15 @@ def _plot_layouts(effects: pd.DataFrame):
     ax = axes[1]
     m = effects["barrier_km"] > 0
     if "conflict_avoided_per_h" in effects:
-        for _, r in effects[m].iterrows():
+        for (_, r), st in zip(effects[m].iterrows(), distinct_styles(int(m.sum()))):
             ax.errorbar(r["capital_cost"] / 1e6, r["conflict_avoided_per_h"],
                         yerr=[[r["conflict_avoided_per_h"] - r["conflict_avoided_per_h_lo"]],
-                              [r["conflict_avoided_per_h_hi"] - r["conflict_avoided_per_h"]]], fmt="o", capsize=3)
+                              [r["conflict_avoided_per_h_hi"] - r["conflict_avoided_per_h"]]], fmt=st["marker"],
+                        color=st["color"], capsize=3)
             ax.annotate(r["layout"], (r["capital_cost"] / 1e6, r["conflict_avoided_per_h"]), fontsize=7,
                         xytext=(4, 3), textcoords="offset points")
     ax.axhline(0.0, color="k", lw=0.8)
-    ax.set_xlabel("barrier capital cost [million]")
+    ax.set_xlabel(f"barrier capital cost [million {currency}]")
     ax.set_ylabel("conflicts avoided per hour vs no barrier")
     ax.set_title("cost and effect (conservative intervals)", fontsize=10)
     ax.grid(True, alpha=0.3)
@@ -86,13 +91,14 @@ def _plot_where(where: pd.DataFrame, tables: dict, bin_m: float = WHERE_BIN_M):
     fig, axes = plt.subplots(max(len(directions), 1), 1, figsize=(11.0, 3.0 * max(len(directions), 1)),
                              squeeze=False)
     layouts = list(tables)
-    colours = {name: f"C{i % 10}" for i, name in enumerate(layouts)}
+    styles = dict(zip(layouts, distinct_styles(len(layouts))))
+    colours = {name: styles[name]["color"] for name in layouts}
     for ax, cw in zip(axes[:, 0], directions):
         top = max(1, int(where.loc[where["direction"] == cw, "protrusions"].max()))
         for k, name in enumerate(layouts):
             w = where[(where["direction"] == cw) & (where["layout"] == name)]
             ax.step(w["chainage_bin_m"] + bin_m / 2, w["protrusions"], where="mid", color=colours[name],
-                    lw=2.2 - 0.4 * k, alpha=0.85, label=name)
+                    ls=("-", "--", "-.", ":")[k % 4], lw=1.6, alpha=0.9, label=name)
             for f in tables[name]:
                 if f.get("carriageway") == cw:
                     y = -0.06 * top * (k + 1)
@@ -106,7 +112,7 @@ def _plot_where(where: pd.DataFrame, tables: dict, bin_m: float = WHERE_BIN_M):
     return fig
 
 
-def summary_text(effects: pd.DataFrame, event: str = "conflict") -> str:
+def summary_text(effects: pd.DataFrame, event: str = "conflict", currency: str = "EUR") -> str:
     """A plain-language summary: which layouts avoid events beyond their (conservative) interval, and the
     most effective per km of barrier.
 
@@ -116,6 +122,8 @@ def summary_text(effects: pd.DataFrame, event: str = "conflict") -> str:
         :func:`~.effects.layout_effects`.
     event : str
         The event type summarised.
+    currency : str
+        The currency of the cost data.
 
     Returns
     -------
@@ -132,7 +140,7 @@ def summary_text(effects: pd.DataFrame, event: str = "conflict") -> str:
         parts.append(f"Layouts that avoid {event}s beyond doubt (conservative interval above zero): "
                      f"{', '.join(sure['layout'])}; per km of barrier the most effective is {best['layout']} "
                      f"({best[f'{event}_avoided_per_h_per_km']:.3g} {event}s avoided per hour per km, "
-                     f"{best['capital_cost']:,.0f} capital).")
+                     f"{best['capital_cost']:,.0f} {currency} capital).")
     else:
         parts.append(f"No layout avoids {event}s beyond its conservative interval in these runs.")
     if len(worse):
@@ -169,21 +177,21 @@ def write_outputs(study, site, tables, effects, cands, best, runs, out_dir, repo
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    fig, where_fig = _write_tables_and_plots(tables, effects, cands, events, out_dir)
-    _report_simulated(report, study, site, tables, effects)
+    fig, where_fig = _write_tables_and_plots(tables, effects, cands, events, out_dir, study.currency)
+    _report_simulated(report, study, site, tables, effects, out_dir)
     _report_assumptions(report, study)
     _report_results(report, study, effects, cands, best, fig, where_fig)
-    _report_caveats(report)
+    _report_caveats(report, cands)
 
 
-def _write_tables_and_plots(tables, effects, cands, events, out_dir: Path):
+def _write_tables_and_plots(tables, effects, cands, events, out_dir: Path, currency: str = "EUR"):
     """The CSV tables and PNG plots; returns the layouts figure and the along-the-road figure (or None)."""
     effects.to_csv(out_dir / "barrier_layouts.csv", index=False)
     pd.DataFrame([dict(layout=k, **t) for k, v in tables.items() for t in v]).to_csv(
         out_dir / "barrier_layout_features.csv", index=False)
     if len(cands):
         cands.to_csv(out_dir / "barrier_candidates.csv", index=False)
-    fig = _plot_layouts(effects)
+    fig = _plot_layouts(effects, currency)
     fig.savefig(out_dir / "barrier_layouts.png", dpi=110, bbox_inches="tight")
     where_fig = None
     if events is not None and len(events):
@@ -194,17 +202,19 @@ def _write_tables_and_plots(tables, effects, cands, events, out_dir: Path):
     return fig, where_fig
 
 
-def _report_simulated(report, study, site, tables, effects) -> None:
+def _report_simulated(report, study, site, tables, effects, out_dir: Path) -> None:
     hours = effects["hours"].max() if len(effects) else 0.0
+    facts = site_facts(site)
+    runs = run_facts(Path(out_dir) / "sweep")
     report.heading("What was simulated")
     report.paragraph(
-        f"The default expressway ({site.name}: 12.6 km, suspension bridge with two towers, valley embankment, "
-        f"hillside) in SUMO with the crosswind coupling ({study.mode} mode), at U10 = "
+        f"{facts.road_text()}. In SUMO with the crosswind coupling ({study.mode} mode), at U10 = "
         f"{', '.join(f'{u:g}' for u in study.wind_speed_mps)} m/s from "
         f"{', '.join(f'{d:g}' for d in study.wind_direction_deg)} deg, {study.replicates} replicate(s) of "
-        f"{(study.end_s - 300.0) / 60.0:g} min of counted traffic per layout ({hours:.2f} h per layout in all), "
-        "after a 5-min warm-up. Every layout ran with the same seeds (common random numbers): the same vehicles, "
-        "drivers and turbulence, so the differences are the barriers' effect.")
+        f"{duration_text(runs['counted_s'])} of counted traffic per layout ({hours:.2f} h per layout in all), "
+        f"after a warm-up of {duration_text(runs['warmup_s'])} that is not counted. Every layout ran with the same "
+        "seeds (common random numbers): the same vehicles, drivers and turbulence, so the differences are the "
+        "barriers' effect.")
     report.bullets([f"{lay.name}: {lay.description or '-'} ({barrier_length_m(tables[lay.name]):,.0f} m)"
                     for lay in study.layouts] +
                    ([f"{ALL_CANDIDATES}: every barrier candidate of the site ({barrier_length_m(tables[ALL_CANDIDATES]):,.0f} m), "
@@ -214,8 +224,8 @@ def _report_simulated(report, study, site, tables, effects) -> None:
 def _report_assumptions(report, study) -> None:
     report.heading("Assumptions")
     report.bullets([
-        f"Barrier cost {study.cost_per_m:,.0f} per metre of barrier on one carriageway (assumption, configurable: "
-        f"study.cost_per_m or --cost-per-m); annualised over {study.life_years} years at {study.discount_rate:.0%} "
+        f"Barrier cost {study.cost_per_m:,.0f} {study.currency} per metre of barrier on one carriageway (assumption, "
+        f"configurable: study.cost_per_m or --cost-per-m); annualised over {study.life_years} years at {study.discount_rate:.0%} "
         f"(factor {annuity_factor(study.discount_rate, study.life_years):.4f}).",
         "Barrier wind effect from the site model: shelter factor 0.15 + porosity at vehicle height behind it "
         "(0.5 at the default porosity 0.35; docs/references.md, Wind: 0.3-0.6 of free stream for optimum "
@@ -232,9 +242,10 @@ def _report_assumptions(report, study) -> None:
 def _report_results(report, study, effects, cands, best, fig, where_fig) -> None:
     plt = pyplot()
     report.heading("Results")
-    report.paragraph(summary_text(effects))
-    report.figure(fig, "Left: protrusions and conflicts per hour by layout (95 % Poisson intervals). Right: "
-                       "conflicts avoided per hour against no barrier vs capital cost.")
+    report.paragraph(summary_text(effects, currency=study.currency))
+    report.figure(fig, "Left: protrusions and conflicts per hour by layout (95 % Poisson intervals): a layout below "
+                       "'none' helps. Right: conflicts avoided per hour against no barrier vs capital cost: only "
+                       "points whose bar stays above zero avoid conflicts beyond doubt.")
     plt.close(fig)
     if where_fig is not None:
         report.figure(where_fig, "Where: protrusions along each carriageway by layout (starts per 100 m, the same "
@@ -250,9 +261,12 @@ def _report_results(report, study, effects, cands, best, fig, where_fig) -> None
     report.table(effects[cols], "Layouts: counts, events per hour with 95 % intervals, avoided per hour per km of "
                                 "barrier, cost (all layouts in barrier_layouts.csv)")
     if len(cands):
-        shown = cands.assign(**{c: cands[c].round(0).astype(int) for c in ("start_chainage_m", "end_chainage_m", "length_m")})
-        report.table(shown, "Each barrier candidate: events inside its stretch without barriers and with every "
-                            "candidate built; avoided per hour")
+        shown = cands.assign(**{c: cands[c].round(0).astype(int) for c in ("start_chainage_m", "end_chainage_m",
+                                                                            "length_m", "downstream_m")})
+        report.table(shown, "Each barrier candidate, charged with its stretch and the drivers' re-trim length past its "
+                            "end (downstream): events without barriers and with every candidate built, and avoided "
+                            "per hour; compare the inside-only counts to see how much of a short barrier's benefit "
+                            "reappears behind it")
     if best is not None:
         report.paragraph(_search_text(study, cands, best))
 
@@ -268,7 +282,11 @@ def _search_text(study, cands, best) -> str:
             f"{study.search_event}: nothing to build at this wind (or too few events to tell).")
 
 
-def _report_caveats(report) -> None:
+def _report_caveats(report, cands=None) -> None:
+    if cands is not None and len(cands):
+        report.caveat("Each candidate's effect counts the events inside its stretch and over the drivers' re-trim "
+                      "length past its end (3 trim time constants at 100 km/h; events are charged to the nearest "
+                      "candidate upstream), so the drift where the full wind returns is the barrier's own.")
     report.caveat("Short simulations: counts of a few tens per layout; read the intervals before ranking "
                   "layouts that differ by less than them. The avoided-event intervals combine the two Poisson "
                   "intervals as if independent (conservative under common random numbers).")

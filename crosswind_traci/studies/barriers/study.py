@@ -22,6 +22,7 @@ from ...sweep.dataset import read_table
 from ...sweep.engine import run_sweep, summary
 from ...sweep.spec import parse_sweep
 from ...sweep.study_file import load_study_file, study_head
+from ..facts import site_facts
 from ..report import Report
 from .effects import (DEFAULT_COST_PER_M, DEFAULT_DISCOUNT_RATE, DEFAULT_LIFE_YEARS, best_subset, candidate_effects,
                       count_table, layout_effects)
@@ -31,7 +32,7 @@ from .report import write_outputs
 
 _STUDY_KEYS = {"scenario", "wind_speed_mps", "wind_direction_deg", "replicates", "end_s", "mode", "demand_level",
                "cost_per_m", "life_years", "discount_rate", "search_length_m", "search_event", "site_barriers",
-               "workers", "timeout_s"}
+               "workers", "timeout_s", "currency"}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -59,7 +60,9 @@ class BarrierStudy:
     demand_level : str or None
         A named demand level of the network (None: the scenario's).
     cost_per_m : float
-        Barrier cost per metre [currency units/m].
+        Barrier cost per metre [``currency``/m].
+    currency : str
+        The currency of the cost data (default EUR, as the closure study's unit costs).
     life_years : int
         Life of the annualised cost [years].
     discount_rate : float
@@ -84,6 +87,7 @@ class BarrierStudy:
     mode: str = "fast"
     demand_level: str | None = None
     cost_per_m: float = DEFAULT_COST_PER_M
+    currency: str = "EUR"
     life_years: int = DEFAULT_LIFE_YEARS
     discount_rate: float = DEFAULT_DISCOUNT_RATE
     search_length_m: float = 2200.0
@@ -150,6 +154,7 @@ def parse_study(data: dict, file: str = "<barrier study>", base_dir=None) -> Bar
     kw["site_barriers"] = string(study, "study.site_barriers", file, choices=("replace", "keep"))
     kw["search_event"] = string(study, "study.search_event", file, choices=("conflict", "protrusion"))
     kw["demand_level"] = string(study, "study.demand_level", file)
+    kw["currency"] = string(study, "study.currency", file)
     return BarrierStudy(file=str(file), scenario=scenario, layouts=tuple(layouts),
                         **{k: v for k, v in kw.items() if v is not None})
 
@@ -289,7 +294,8 @@ def run_study(study: BarrierStudy, out_dir, *, workers=None, progress: bool = Tr
             file=study.file, index=len(study.layouts), site_barriers=study.site_barriers)
         lengths["searched"] = barrier_length_m(tables["searched"])
         runs, events, effects = _run_layouts(study, files, lengths, out_dir, workers, progress)  # the new runs only
-    report = report or Report("Wind-barrier placement on the default expressway", demonstration=demonstration)
+    report = report or Report(f"Wind-barrier placement: {site_facts(site, load_scenario(study.scenario)).title_text()}",
+                              demonstration=demonstration, currency=study.currency)
     write_outputs(study, site, tables, effects, cands, best, runs, out_dir, report, events=events)
     path = report.write(out_dir / "report.html")
     return {"effects": effects, "candidates": cands, "best": best, "report": path, "site": site, "files": files}

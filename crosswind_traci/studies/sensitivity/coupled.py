@@ -1,7 +1,7 @@
 """The coupled result of the sensitivity study: protrusion and conflict rates of SUMO runs with each input
 at its low and high value, one at a time.
 
-Protrusions and conflicts per million vehicle-km in the gust zones of the default expressway at a reference
+Protrusions and conflicts per million vehicle-km in the gust zones of the study's scenario at a reference
 ``U10``, each run a plain ``crosswind run`` of the sweep engine, every input a scenario key read and checked
 by the coupling's scenario loader. All runs share one seed (the inputs are listed in the sweep's
 ``common_random_numbers``): the same traffic, drivers and normalised turbulence, so a change is the input's.

@@ -6,7 +6,9 @@ import math
 import numpy as np
 import pandas as pd
 
+from ..facts import duration_text
 from ..report import pyplot
+
 
 def ranking_text(stand: pd.DataFrame, coupled: pd.DataFrame) -> list[str]:
     """Plain-language lines: the inputs ranked by their swing, per result.
@@ -129,7 +131,8 @@ def tornado_figure(study, stand: pd.DataFrame, coupled: pd.DataFrame):
     return plot_tornado(panels, "One-at-a-time sensitivity (bars: the input at its low and high value)")
 
 
-def report_sections(report, study, stand: pd.DataFrame, coupled: pd.DataFrame, ranges: pd.DataFrame, fig) -> None:
+def report_sections(report, study, stand: pd.DataFrame, coupled: pd.DataFrame, ranges: pd.DataFrame, fig, *,
+                    facts=None, runs: dict | None = None) -> None:
     """Add the study's sections to ``report``: the inputs, the results, how to read them, the caveats.
 
     Parameters
@@ -146,6 +149,10 @@ def report_sections(report, study, stand: pd.DataFrame, coupled: pd.DataFrame, r
         One row per input: its range and source.
     fig : matplotlib.figure.Figure
         :func:`tornado_figure` (closed here).
+    facts : ScenarioFacts, optional
+        The coupled runs' scenario (:func:`..facts.scenario_facts`), named in the text.
+    runs : dict, optional
+        :func:`..facts.run_facts` of the coupled sweep (counted duration and warm-up).
     """
     plt = pyplot()
     report.heading("What was varied, and from where")
@@ -158,8 +165,10 @@ def report_sections(report, study, stand: pd.DataFrame, coupled: pd.DataFrame, r
         f"from calm) for protrusion at {study.speed_kmh:g} km/h and a {study.wind_angle_deg:g}-deg wind angle, averaged "
         f"over {study.phases} driver sampling phases (grid {study.grid_step_mps:g} m/s). This is a property of "
         "vehicle and driver model, not a closure threshold." +
-        (f" Coupled: protrusions and conflicts per million vehicle-km in the gust zones of the default expressway at "
-         f"U10 = {study.wind_speed_mps:g} m/s, {(study.end_s - 300.0) / 60.0:g} min counted per run, "
+        (f" Coupled: protrusions and conflicts per million vehicle-km in the gust zones of "
+         f"{facts.title_text() if facts is not None else 'the study scenario'} at U10 = {study.wind_speed_mps:g} m/s "
+         f"from {study.wind_direction_deg:g} deg, {duration_text(runs['counted_s']) if runs else 'the scenario time'} "
+         f"counted per run after a warm-up of {duration_text(runs['warmup_s']) if runs else 'the scenario'}, "
          f"{study.replicates} replicate(s), all runs on the same seed (common random numbers)." if len(coupled) else ""))
     report.paragraph("Inputs ranked by their effect (largest first):")
     report.bullets(ranking_text(stand, coupled))

@@ -24,6 +24,7 @@ from ...coupling.scenario import SHELTER_SCALE_RANGE
 from ...errors import ConfigError
 from ...sweep.engine import run_sweep, summary
 from ...sweep.study_file import load_study_file, study_head
+from ..facts import run_facts, scenario_facts
 from ..report import Report
 from .coupled import coupled_table, sweep_spec
 from .report import report_sections, tornado_figure
@@ -240,7 +241,8 @@ def run_study(study: SensitivityStudy, out_dir, *, workers=None, progress: bool 
     """
     out_dir = Path(out_dir).resolve()
     out_dir.mkdir(parents=True, exist_ok=True)
-    report = report or Report("Sensitivity of the crosswind results to uncertain inputs", demonstration=demonstration)
+    report = report or Report("Sensitivity of the crosswind results to uncertain inputs", demonstration=demonstration,
+                              subtitle=scenario_facts(study.scenario).road_text())
     stand = standalone_table(study)
     stand.to_csv(out_dir / "sensitivity_standalone.csv", index=False)
     coupled = pd.DataFrame()
@@ -254,6 +256,7 @@ def run_study(study: SensitivityStudy, out_dir, *, workers=None, progress: bool 
     ranges.to_csv(out_dir / "sensitivity_inputs.csv", index=False)
     fig = tornado_figure(study, stand, coupled)
     fig.savefig(out_dir / "sensitivity_tornado.png", dpi=110, bbox_inches="tight")
-    report_sections(report, study, stand, coupled, ranges, fig)
+    runs = run_facts(out_dir / "sweep") if len(coupled) else None
+    report_sections(report, study, stand, coupled, ranges, fig, facts=scenario_facts(study.scenario), runs=runs)
     path = report.write(out_dir / "report.html")
     return {"standalone": stand, "coupled": coupled, "report": path}
