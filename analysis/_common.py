@@ -10,6 +10,7 @@ if str(ROOT) not in sys.path:
 
 from crosswind_traci.sweep.engine import run_sweep, summary  # noqa: E402
 from crosswind_traci.sweep.spec import parse_sweep  # noqa: E402
+from crosswind_traci.sweep.study_file import DEFAULT_SCENARIO  # noqa: E402
 
 
 def run_table(table: dict, out_dir, name: str, *, workers=None, progress=True):
@@ -20,8 +21,16 @@ def run_table(table: dict, out_dir, name: str, *, workers=None, progress=True):
     return result
 
 
-def add_common(parser, default_out):
+def add_scenario(parser, default=None):
+    """``--scenario``: the base scenario (default: the study file's, or the default expressway scenario)."""
+    parser.add_argument("--scenario", default=default,
+                        help=f"base scenario TOML (default: {'the study file' if default is None else default}'s)")
+    return parser
+
+
+def add_common(parser, default_out, *, scenario_default=None):
     parser.add_argument("--out", default=default_out, help=f"output folder (default {default_out})")
     parser.add_argument("--workers", type=int, default=None, help="parallel runs (default: cores)")
     parser.add_argument("--no-progress", action="store_true")
+    add_scenario(parser, scenario_default)
     return parser

@@ -1,7 +1,7 @@
 """Wind-barrier placement on the default network: layouts (TOML) compared on common random numbers, cost,
 and the best layout for a given barrier length.
 
-    python analysis/barrier_placement.py [analysis/sweeps/barriers.toml] [--out results/barriers]
+    python analysis/barrier_placement.py [analysis/sweeps/barriers.toml] [--scenario SCENARIO.toml] [--out results/barriers]
         [--cost-per-m 2000] [--length 2200] [--u10 25] [--replicates 1] [--end 480] [--verify]
         [--workers N] [--no-progress]
 
@@ -28,6 +28,8 @@ def main(argv=None):
     p.add_argument("--verify", action="store_true", help="also simulate the searched layout")
     a = p.parse_args(argv)
     study = load_study(a.study)
+    if a.scenario:
+        study = dataclasses.replace(study, scenario=Path(a.scenario).resolve())
     changes = {k: v for k, v in (("cost_per_m", a.cost_per_m), ("search_length_m", a.length),
                                  ("wind_speed_mps", tuple(a.u10) if a.u10 else None),
                                  ("replicates", a.replicates), ("end_s", a.end)) if v is not None}

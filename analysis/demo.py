@@ -1,8 +1,10 @@
 """The README's main job: a small demonstration of risk curves, closure thresholds and barrier placement.
 
-    python analysis/demo.py [--out results/demo] [--workers N]
+    python analysis/demo.py [--out results/demo] [--scenario SCENARIO.toml] [--workers N] [--full]
 
-Same as `python -m crosswind_traci.studies.demo`; ends by printing the report's path.
+Same as `python -m crosswind_traci.studies.demo`: prints the bracketed readings per class and event type, the
+recommended rule with its cost and the comparison with operators' practice, then the report's path.
+`--full` runs the full study (hours) instead of the demonstration.
 """
 import sys
 

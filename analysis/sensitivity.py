@@ -1,7 +1,7 @@
 """Sensitivity of the main results (protrusion threshold, coupled protrusion and conflict rates) to the
 uncertain inputs, one at a time, as a tornado plot and tables.
 
-    python analysis/sensitivity.py [analysis/sweeps/sensitivity.toml] [--out results/sensitivity]
+    python analysis/sensitivity.py [analysis/sweeps/sensitivity.toml] [--scenario SCENARIO.toml] [--out results/sensitivity]
         [--standalone-only] [--u10 25] [--end 360] [--replicates 1] [--workers N] [--no-progress]
 
 Writes sensitivity_inputs.csv, sensitivity_standalone.csv, sensitivity_coupled.csv, sensitivity_tornado.png
@@ -24,6 +24,8 @@ def main(argv=None):
     p.add_argument("--replicates", type=int, default=None)
     a = p.parse_args(argv)
     study = load_study(a.study)
+    if a.scenario:
+        study = dataclasses.replace(study, scenario=Path(a.scenario).resolve())
     changes = {k: v for k, v in (("wind_speed_mps", a.u10), ("end_s", a.end), ("replicates", a.replicates))
                if v is not None}
     if a.standalone_only:

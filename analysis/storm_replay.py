@@ -1,7 +1,8 @@
 """Storm replay: a whole storm in SUMO, the operator's rule driven by the anemometer's lagged reading, and a
 timeline of when the events happen relative to the rule's actions.
 
-    python analysis/storm_replay.py [analysis/sweeps/storm.toml] [--out results/storm] [--compression 10]
+    python analysis/storm_replay.py [analysis/sweeps/storm.toml] [--scenario SCENARIO.toml] [--out results/storm]
+        [--compression 10]
         [--scale 1.0] [--policy NAME] [--no-baseline] [--workers N]
 
 Writes storm_timeline.png, storm_actions.csv, storm_events_<run>.csv, storm_regimes_<run>.csv,
@@ -12,13 +13,14 @@ import argparse
 import dataclasses
 from pathlib import Path
 
-from _common import ROOT
+from _common import ROOT, add_scenario
 from crosswind_traci.studies.storm_replay import load_study, run_study
 
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("study", nargs="?", default=str(ROOT / "analysis" / "sweeps" / "storm.toml"))
+    add_scenario(p)
     p.add_argument("--out", default="results/storm")
     p.add_argument("--compression", type=float, default=None, help="storm time compression (1 = full length)")
     p.add_argument("--scale", type=float, default=None, help="factor on the storm's U10")
@@ -27,6 +29,8 @@ def main(argv=None):
     p.add_argument("--workers", type=int, default=None)
     a = p.parse_args(argv)
     study = load_study(a.study)
+    if a.scenario:  # the study's anemometer must exist on the scenario's site
+        study = dataclasses.replace(study, scenario=Path(a.scenario).resolve())
     if a.compression is not None:
         study = dataclasses.replace(study, compression=a.compression)
     if a.scale is not None:

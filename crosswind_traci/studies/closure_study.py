@@ -382,8 +382,7 @@ def _report_policies(report, chosen, freq, series, climate, records, traffic, co
                  "the runs' counts", labels=labels)
     fig = plot_pareto(freq, title="trade-off: expected accident cost against delay (Weibull climate)",
                       currency=costs.currency, recommended=str(best["policy"]))
-    fig.savefig(out_dir / "pareto_weibull.png", dpi=110, bbox_inches="tight")
-    report.figure(fig, "Pareto front: rules to the lower left are better in both; hollow red squares are dominated "
+    report.figure(fig, path=out_dir / "pareto_weibull.png", caption="Pareto front: rules to the lower left are better in both; hollow red squares are dominated "
                        "(another rule is no worse in both and better in one); the star is the recommended rule, the "
                        "front's lowest total cost (accident cost + value of the delay).")
     plt.close(fig)
@@ -405,8 +404,7 @@ def _storm_replays(report, storm_policies, storm, risk, traffic, out_dir: Path) 
         replay = storm_replay(POLICIES[name], storm, risk, traffic)
         replay.to_csv(out_dir / f"storm_replay_{name}.csv", index=False)
         fig = plot_storm(replay, name)
-        fig.savefig(out_dir / f"storm_replay_{name}.png", dpi=110, bbox_inches="tight")
-        report.figure(fig, f"Storm replay with {name}: readings, the rule's actions (shaded) and expected events "
+        report.figure(fig, path=out_dir / f"storm_replay_{name}.png", caption=f"Storm replay with {name}: readings, the rule's actions (shaded) and expected events "
                            f"per 10 minutes; open road {replay['expected_events_open'].sum():.3g}, with the policy "
                            f"{replay['expected_events_policy'].sum():.3g} expected events over the storm")
         plt.close(fig)

@@ -101,7 +101,9 @@ def main(argv: list[str] | None = None) -> int:
     if counted <= 0:
         raise ConfigError("--counted", counted, "a counted time > 0 s")
     report = _report(args, facts)
-    say = print
+    def say(text):
+        print(f"{text} [{time.perf_counter() - t0:.0f} s]", flush=True)
+
     say(f"[1/5] risk curves on {facts.title_text()}")
     design, curves, risk_dir, dispersion = _risk_curves(args, demo_design(scenario, counted, args.full), out, report)
     say("[2/5] site map")
@@ -126,6 +128,7 @@ def main(argv: list[str] | None = None) -> int:
         print(line)
     report.paragraph(f"Computed in {time.perf_counter() - t0:.0f} s.")
     path = report.write(out / "report.html")
+    say("done")
     print(f"report: {path.resolve()}")
     return 0
 
@@ -158,7 +161,8 @@ def _risk_curves(args, design: RiskDesign, out: Path, report: Report):
     """The risk-curve sweep (bracketed), its curves, the replicates' dispersion and the report section."""
     risk_dir = out / "sweeps" / "risk"
     design, curves, result = run_bracketed(design, risk_dir, READING_EDGES_MPS, tolerable_per_mvkm=TOLERABLE_PER_MVKM,
-                                           workers=args.workers, progress=not args.no_progress, standin=args.standin)
+                                           workers=args.workers, progress=not args.no_progress, standin=args.standin,
+                                           say=lambda text: print(text, flush=True))
     if result.completeness["done"] == 0:
         raise ConfigError("demo", str(risk_dir), "at least one completed run (see the sweep's completeness.json)")
     runs = pd.read_parquet(risk_dir / "dataset" / "runs.parquet")
@@ -186,9 +190,8 @@ def _site_map(site, risk_dir: Path, out: Path, report: Report) -> None:
     events = read_table(risk_dir, "events")
     fig = plot_site_map(site, events)
     (out / "site").mkdir(parents=True, exist_ok=True)
-    fig.savefig(out / "site" / "site_map.png", dpi=100, bbox_inches="tight")
     report.heading("The site and where events happen")
-    report.figure(fig, "Top: the road in plan, coloured by exposure (tunnel, bridge deck, viaduct, embankment, "
+    report.figure(fig, path=out / "site" / "site_map.png", caption="Top: the road in plan, coloured by exposure (tunnel, bridge deck, viaduct, embankment, "
                        "cutting), with its features and anemometers; circles: events per 200 m of road, all risk "
                        "runs pooled. Below: the same events along each carriageway by chainage, stacked by class: "
                        "look for the stretches that carry most of them.")

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ..coupling.scenario import load_scenario
+from ..network import NETS_DIR
 from ..network.site import load_site
 
 
@@ -88,6 +89,28 @@ class ScenarioFacts:
         return f"scenario {self.scenario_name} on {self.site_name} ({self.length_km:.1f} km)"
 
 
+def shown_path(path) -> str:
+    """A file as a report names it: relative to the working directory, or to the networks' folder's parent
+    (the repository in an editable install), else absolute.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+
+    Returns
+    -------
+    str
+    """
+    p = Path(path).resolve()
+    for base in (Path.cwd(), NETS_DIR.resolve().parent):
+        try:
+            return str(p.relative_to(base))
+        except ValueError:
+            continue
+    return str(p)
+
+
 def exposed_length_km(site) -> float:
     """Length of one carriageway's road that is not in a tunnel (the road the risk curves apply to).
 
@@ -131,7 +154,7 @@ def site_facts(site, scenario=None) -> ScenarioFacts:
     first = description.split(". ")[0].rstrip(".") + "." if description else ""
     return ScenarioFacts(
         scenario_name=scenario.name if scenario is not None else site.name,
-        scenario_file=str(scenario.file) if scenario is not None and scenario.file else "",
+        scenario_file=shown_path(scenario.file) if scenario is not None and scenario.file else "",
         site_name=site.name, site_description=first, carriageways=tuple(cw.name for cw in site.carriageways),
         length_km=max(cw.length_m for cw in site.carriageways) / 1000.0, exposed_length_km=exposed_length_km(site),
         exposure_km={k: v for k, v in exposure.items() if v > 0},

@@ -198,7 +198,7 @@ def verdict(model, practice_lo: float, practice_hi: float) -> str:
 def plausibility(worst: pd.DataFrame, heights_m: dict, masses_kg: dict | None = None, *,
                  gust_factor: float = 1.43, event_type: str = "protrusion") -> pd.DataFrame:
     """Per class: the model's reading at the tolerable level next to the readings at which operators
-    restrict that class, and a verdict.
+    restrict that class (their lowest ban of it, their lowest closure of the road), and a verdict.
 
     Parameters
     ----------
@@ -216,22 +216,29 @@ def plausibility(worst: pd.DataFrame, heights_m: dict, masses_kg: dict | None = 
     Returns
     -------
     DataFrame
-        ``vehicle_class``, ``model_answer`` (text), ``practice_lowest_mps``, ``practice_highest_mps``
-        (10-min mean equivalents) [m/s], ``practice_lowest_site``, ``operators``, ``verdict``.
+        ``vehicle_class``, ``model_answer`` (text), ``ban_from`` and ``closure_from`` (the lowest such
+        threshold, as a 10-min mean equivalent, with where), ``practice_lowest_mps``, ``practice_highest_mps``
+        [m/s] (over every restricting rule), ``operators``, ``verdict``.
     """
     table = practice_table(heights_m, masses_kg, gust_factor)
     rows = []
+
+    def lowest(p, action):
+        q = p[p["action"] == action]
+        if q.empty:
+            return "-"
+        r = q.loc[q["mean_equivalent_mps"].idxmin()]
+        return f"{r['mean_equivalent_mps']:.1f} m/s ({r['site']}, {r['reading']} {r['threshold_mps']:.1f} m/s)"
+
     for _, m in worst[worst["event_type"] == event_type].iterrows():
         p = table[table["vehicle_class"] == m["vehicle_class"]]
         if p.empty:
             continue
-        lo = p.loc[p["mean_equivalent_mps"].idxmin()]
-        hi = float(p["mean_equivalent_mps"].max())
+        lo, hi = float(p["mean_equivalent_mps"].min()), float(p["mean_equivalent_mps"].max())
         rows.append({"vehicle_class": m["vehicle_class"], "model_answer": m["answer"],
-                     "practice_lowest_mps": float(lo["mean_equivalent_mps"]), "practice_highest_mps": hi,
-                     "practice_lowest_site": f"{lo['site']} ({lo['action']}, {lo['reading']} "
-                                             f"{lo['threshold_mps']:.1f} m/s)",
-                     "operators": int(p["site"].nunique()), "verdict": verdict(m, float(lo["mean_equivalent_mps"]), hi)})
+                     "ban_from": lowest(p, "ban"), "closure_from": lowest(p, "closure"),
+                     "practice_lowest_mps": lo, "practice_highest_mps": hi,
+                     "operators": int(p["site"].nunique()), "verdict": verdict(m, lo, hi)})
     return pd.DataFrame(rows)
 
 

@@ -114,12 +114,21 @@ class Crossing:
         lies above the range) or ``"no_data"``.
     lowest_mps, highest_mps : float
         The lowest and highest readings with a rate [m/s].
+    below_mps, above_mps : float
+        The two simulated readings that bracket the crossing [m/s] (NaN unless bracketed).
+    resolved : bool
+        The rate below the crossing is positive, so the crossing is interpolated (log-linearly); False: it is
+        zero there (no event), and the crossing lies somewhere between ``below_mps`` and ``above_mps``
+        (``reading_mps`` is then ``below_mps``, the cautious end).
     """
 
     reading_mps: float
     status: str
     lowest_mps: float = float("nan")
     highest_mps: float = float("nan")
+    below_mps: float = float("nan")
+    above_mps: float = float("nan")
+    resolved: bool = True
 
     @property
     def bracketed(self) -> bool:
@@ -139,6 +148,8 @@ class Crossing:
         -------
         str
         """
+        if self.status == BRACKETED and not self.resolved:
+            return f"between {self.below_mps:g} and {self.above_mps:g} m/s"
         if self.status == BRACKETED:
             return f"{self.reading_mps:.{digits}f} m/s"
         if self.status == NOT_BRACKETED:
@@ -163,7 +174,9 @@ def bracketed_crossing(reading_mps, rate, tolerable: float) -> Crossing:
     Returns
     -------
     Crossing
-        Linear interpolation between the last reading below the level and the first at or above it. A
+        Between the last reading below the level and the first at or above it: interpolated linearly in
+        log(rate) (rates grow by orders of magnitude between readings), or, where the rate below is zero (no
+        event), the pair of readings itself (``resolved`` False: the sweep's resolution is the answer). A
         curve already at or above the level at its lowest reading is ``"not_bracketed"`` (never a threshold:
         the crossing lies at or below that reading, extend the sweep to lower U10); one below it everywhere is
         ``"not_reached"`` (do not extrapolate).
@@ -183,8 +196,11 @@ def bracketed_crossing(reading_mps, rate, tolerable: float) -> Crossing:
     i = int(above[0])
     if i == 0:
         return Crossing(float("nan"), NOT_BRACKETED, lowest, highest)
-    u0, u1, r0, r1 = u[i - 1], u[i], r[i - 1], r[i]
-    return Crossing(float(u0 + (tolerable - r0) * (u1 - u0) / (r1 - r0)), BRACKETED, lowest, highest)
+    u0, u1, r0, r1 = float(u[i - 1]), float(u[i]), float(r[i - 1]), float(r[i])
+    if r0 <= 0.0 or tolerable <= 0.0:
+        return Crossing(u0, BRACKETED, lowest, highest, u0, u1, resolved=False)
+    t = (np.log(tolerable) - np.log(r0)) / (np.log(r1) - np.log(r0))
+    return Crossing(float(u0 + t * (u1 - u0)), BRACKETED, lowest, highest, u0, u1)
 
 
 def crossing_reading(reading_mps, rate, tolerable: float) -> float:

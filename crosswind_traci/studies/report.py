@@ -37,8 +37,8 @@ h1{font-size:1.6rem}h2{font-size:1.25rem;border-bottom:1px solid #ccc;margin-top
 .scroll{overflow-x:auto;max-width:100%;margin:.5rem 0}
 table{border-collapse:collapse;font-size:.85rem}td,th{border:1px solid #ccc;padding:.2rem .45rem;
 text-align:right;white-space:nowrap}th{background:#f2f2f2;white-space:normal;min-width:4rem}
-td:first-child,th:first-child{text-align:left}caption{caption-side:top;text-align:left;font-size:.85rem;
-color:#444;padding:.2rem 0}
+td:first-child,th:first-child{text-align:left}td.wrap{white-space:normal;min-width:11rem;text-align:left}
+p.caption{font-size:.85rem;color:#444;margin:.8rem 0 .2rem}
 .banner{background:#fff3cd;border:1px solid #e0c060;padding:.6rem 1rem;font-weight:600}
 .front{border:2px solid #345;border-radius:6px;padding:.2rem 1.2rem 1rem;margin:1rem 0;background:#f8fafc}
 .bad{color:#b00020;font-weight:600}p.bad{border-left:4px solid #b00020;padding-left:.6rem}
@@ -288,23 +288,26 @@ class Report:
                     text = html.escape(str(v))
                 bad = bool(mask.iat[i, j]) if mask is not None else False
                 bad = bad or (isinstance(v, str) and bool(_RED_CELL.match(v)))
-                cells.append(f'<td class="bad">{text}</td>' if bad else f"<td>{text}</td>")
+                css = " ".join(c for c, on in (("bad", bad), ("wrap", isinstance(v, str) and len(v) > 28)) if on)
+                cells.append(f'<td class="{css}">{text}</td>' if css else f"<td>{text}</td>")
             rows.append("<tr>" + "".join(cells) + "</tr>")
         more = (f'<p class="small">{len(frame) - max_rows} more rows in the CSV table.</p>'
                 if len(frame) > max_rows else "")
-        cap = f"<caption>{html.escape(caption)}</caption>" if caption else ""
-        self._target.append(f'<div class="scroll"><table>{cap}<tr>{head}</tr>{"".join(rows)}</table></div>{more}')
+        cap = f'<p class="caption">{html.escape(caption)}</p>' if caption else ""
+        self._target.append(f'{cap}<div class="scroll"><table><tr>{head}</tr>{"".join(rows)}</table></div>{more}')
         return self
 
-    def figure(self, fig_or_png, caption: str = "") -> "Report":
-        """Add a figure, inlined as PNG.
+    def figure(self, fig_or_png, caption: str = "", *, path=None) -> "Report":
+        """Add a figure, inlined as PNG (rendered once; also written to ``path`` if given).
 
         Parameters
         ----------
         fig_or_png : matplotlib.figure.Figure or bytes
             A figure, or PNG bytes.
         caption : str
-            Its caption.
+            Its caption: what to look at.
+        path : str or Path, optional
+            Also write the PNG there.
 
         Returns
         -------
@@ -312,6 +315,8 @@ class Report:
             This report.
         """
         png = fig_or_png if isinstance(fig_or_png, bytes) else figure_png(fig_or_png)
+        if path is not None:
+            Path(path).write_bytes(png)
         data = base64.b64encode(png).decode("ascii")
         self._target.append(f'<figure><img alt="{html.escape(caption)}" src="data:image/png;base64,{data}">'
                           f"<figcaption>{html.escape(caption)}</figcaption></figure>")

@@ -151,7 +151,9 @@ def tolerable_readings(curves: pd.DataFrame, tolerable_per_mvkm: float, *, event
     -------
     DataFrame
         One row per class (and ``by`` value): ``reading_central_mps``, ``reading_cautious_mps``,
-        ``reading_optimistic_mps`` [m/s], their ``status_*``, ``answer`` (the central reading or "not bracketed:
+        ``reading_optimistic_mps`` [m/s], their ``status_*``, the simulated readings that bracket the central
+        crossing ``bracket_below_mps`` / ``bracket_above_mps`` and whether it is ``resolved`` (interpolated
+        between positive rates; :class:`.rates.Crossing`), ``answer`` (the central reading or "not bracketed:
         below X m/s" in words), ``min_reading_simulated_mps``, ``max_reading_simulated_mps`` [m/s] and
         ``exposure_vehicle_km``.
     """
@@ -171,8 +173,12 @@ def tolerable_readings(curves: pd.DataFrame, tolerable_per_mvkm: float, *, event
         lower = bracketed_crossing(u, lo, tolerable_per_mvkm) if cautious else nan
         rows.append({**dict(zip(keys, key)), "event_type": event_type, "tolerable_per_mvkm": tolerable_per_mvkm,
                      "reading_central_mps": central.reading_mps, "status_central": central.status,
+                     "bracket_below_mps": central.below_mps, "bracket_above_mps": central.above_mps,
+                     "resolved": central.resolved,
                      "reading_cautious_mps": upper.reading_mps, "status_cautious": upper.status,
-                     "reading_optimistic_mps": lower.reading_mps, "status_optimistic": lower.status,
+                     # the optimistic end of a crossing with no event below it is the reading above it
+                     "reading_optimistic_mps": lower.reading_mps if lower.resolved else lower.above_mps,
+                     "status_optimistic": lower.status,
                      "answer": central.text(),
                      "min_reading_simulated_mps": float(u.min()) if u.size else np.nan,
                      "max_reading_simulated_mps": float(u.max()) if u.size else np.nan,

@@ -24,6 +24,10 @@ is reported apart, as the ``unresolved`` total of those bounds over the simulate
 (:meth:`RiskModel.weighted_sum`), never mixed into the interval (over a year of low-wind hours it would
 swamp it; below the lowest simulated reading it is not extended).
 
+Speed limits: a limit's curve applies over its own simulated readings; below its lowest bin the open road's
+curve does (a limit is assumed never to add risk, and a limit curve measured only at high readings says
+nothing about low ones).
+
 Directions: a model with a ``direction_deg`` column (the simulated wind directions, from, clockwise from
 north) answers for any direction with the curves of the nearest simulated one (:func:`nearest_direction`);
 a model without it has one set of curves for every direction.
@@ -139,6 +143,8 @@ class RiskModel:
         self._draws = self._draw_rates(int(draws), seed, dispersion) if draws else None
         self._unresolved = self._unresolved_rates()
         self._cache: dict = {}
+        self._readings = None  # (the last readings array, its unique values, the inverse index)
+        self._weights: dict = {}
         self.top_mps = float(t["reading_hi_mps"].max())
         self.missing_limits: set = set()
         self.substituted_limits: dict = {}
@@ -230,8 +236,9 @@ class RiskModel:
                         self.missing_limits.add(limit)
                         rows = t[t["speed_limit_kmh"].isna()]
             rows = rows.sort_values("reading_lo_mps")
+            is_limit = limit is not None and bool(rows["speed_limit_kmh"].notna().any())
             self._cache[key] = (rows["reading_lo_mps"].to_numpy(float), rows["reading_hi_mps"].to_numpy(float),
-                                rows.index.to_numpy())
+                                rows.index.to_numpy(), is_limit)
         return self._cache[key]
 
     def rate_per_vkm(self, vehicle_class: str, event_type: str, reading_mps, speed_limit_kmh=None,
@@ -258,11 +265,14 @@ class RiskModel:
             [1/vehicle-km], shaped as ``reading_mps`` (0 for a class or event type without a curve).
         """
         u = np.asarray(reading_mps, dtype=float)
-        lo, hi, rows = self._curve(vehicle_class, event_type, speed_limit_kmh, direction_deg)
+        lo, hi, rows, is_limit = self._curve(vehicle_class, event_type, speed_limit_kmh, direction_deg)
         if lo.size == 0:
             return np.zeros_like(u)
         rate = self.table["rate_per_vkm"].to_numpy(float)[rows]
-        return (interpolation_weights(lo, hi, u) @ rate).reshape(u.shape)
+        out = (interpolation_weights(lo, hi, u.ravel()) @ rate).reshape(u.shape)
+        if is_limit and np.any(u < lo[0]):  # below the limit curve's readings: the open road's
+            out = np.where(u < lo[0], self.rate_per_vkm(vehicle_class, event_type, u, None, direction_deg), out)
+        return out
 
     def rate_draws(self, vehicle_class: str, event_type: str, reading_mps, speed_limit_kmh=None,
                    direction_deg=None) -> np.ndarray:
@@ -289,10 +299,14 @@ class RiskModel:
         u = np.atleast_1d(np.asarray(reading_mps, dtype=float))
         if self._draws is None:
             return np.zeros((u.size, 0))
-        lo, hi, rows = self._curve(vehicle_class, event_type, speed_limit_kmh, direction_deg)
+        lo, hi, rows, is_limit = self._curve(vehicle_class, event_type, speed_limit_kmh, direction_deg)
         if lo.size == 0:
             return np.zeros((u.size, self.n_draws))
-        return interpolation_weights(lo, hi, u) @ self._draws[rows]
+        out = interpolation_weights(lo, hi, u) @ self._draws[rows]
+        if is_limit and np.any(u < lo[0]):
+            below = u < lo[0]
+            out[below] = self.rate_draws(vehicle_class, event_type, u[below], None, direction_deg)
+        return out
 
     def weighted_sum(self, vehicle_class: str, event_type: str, reading_mps, weight, speed_limit_kmh=None,
                      direction_deg=None):
@@ -322,10 +336,24 @@ class RiskModel:
         """
         u = np.atleast_1d(np.asarray(reading_mps, dtype=float))
         w = np.atleast_1d(np.asarray(weight, dtype=float))
-        lo, hi, rows = self._curve(vehicle_class, event_type, speed_limit_kmh, direction_deg)
+        lo, hi, rows, is_limit = self._curve(vehicle_class, event_type, speed_limit_kmh, direction_deg)
         if lo.size == 0 or not np.any(w):
             return 0.0, np.zeros(self.n_draws), 0.0
-        weights = interpolation_weights(lo, hi, u)
+        if is_limit and np.any((u < lo[0]) & (w != 0)):  # below the limit curve's readings: the open road's
+            low = u < lo[0]
+            t0, d0, n0 = self.weighted_sum(vehicle_class, event_type, u, np.where(low, w, 0.0), None, direction_deg)
+            t1, d1, n1 = self.weighted_sum(vehicle_class, event_type, u, np.where(low, 0.0, w), speed_limit_kmh,
+                                           direction_deg)
+            return t0 + t1, d0 + d1, n0 + n1
+        # a year of records repeats its readings: sum the weights per distinct reading first (same result)
+        if self._readings is None or self._readings[0] is not u:
+            uu, inv = np.unique(u, return_inverse=True)
+            self._readings, self._weights = (u, uu, inv), {}
+        _, u, inv = self._readings
+        w = np.bincount(inv.ravel(), weights=w.ravel(), minlength=u.size)
+        if id(rows) not in self._weights:  # (rows kept in the value: its id stays unique while cached)
+            self._weights[id(rows)] = (rows, interpolation_weights(lo, hi, u))
+        weights = self._weights[id(rows)][1]
         coef = w @ weights  # (bins,): the weight of each bin's rate
         total = float(coef @ self.table["rate_per_vkm"].to_numpy(float)[rows])
         draws = coef @ self._draws[rows] if self._draws is not None else np.zeros(0)
@@ -351,5 +379,7 @@ class RiskModel:
         -------
         float
         """
-        lo, _, _ = self._curve(vehicle_class, event_type, speed_limit_kmh, direction_deg)
+        lo, _, _, is_limit = self._curve(vehicle_class, event_type, speed_limit_kmh, direction_deg)
+        if is_limit:  # below a limit curve the open road's curve applies
+            return self.lowest_mps(vehicle_class, event_type, None, direction_deg)
         return float(lo[0]) if lo.size else float("inf")

@@ -35,7 +35,8 @@ def readings_cell(row) -> str:
     where = row.get("worst_wind_direction_deg", np.nan)
     side = f"; from {where:g} deg" if isinstance(where, float) and np.isfinite(where) else ""
     if row["status_central"] == "bracketed":
-        return f"{row['reading_central_mps']:.1f} m/s (95 %: {interval_text(row)}{side})"
+        value = f"{row['reading_central_mps']:.1f} m/s" if bool(row.get("resolved", True)) else row["answer"]
+        return f"{value} (95 %: {interval_text(row)}{side})"
     return f"{row['answer']}{side.replace('; ', ' (') + ')' if side else ''}"
 
 
@@ -115,7 +116,12 @@ def rule_text(rule, open_row, currency: str) -> str:
     if open_row is not None and rule["policy"] != "open":
         text += (f" Without any rule: {cell(open_row, 'incidents_per_year')} incidents and "
                  f"{cell(open_row, 'cost_per_year')} {currency} a year.")
-    return text + " In brackets: 95 % intervals from the runs' counts."
+    text += " In brackets: 95 % intervals from the events the runs counted."
+    unresolved = rule.get("incidents_per_year_unresolved", np.nan)
+    if np.isfinite(unresolved) and unresolved > 0:
+        text += (f" Simulated readings without any incident cannot rule out up to {unresolved:,.3g} more a year "
+                 "(their Garwood upper bounds): longer runs resolve that.")
+    return text
 
 
 def add_summary(report, tables: dict, *, facts, design_text: str, tolerable_per_mvkm: float,
@@ -154,11 +160,12 @@ def add_summary(report, tables: dict, *, facts, design_text: str, tolerable_per_
             report.subheading("Which rule")
             report.paragraph(rule_text(tables["rule"], tables["open"], currency))
         report.subheading("Does the model agree with practice?")
-        prac = tables["practice"].rename(columns={
+        prac = tables["practice"].drop(columns=["practice_lowest_mps", "practice_highest_mps"],
+                                       errors="ignore").rename(columns={
             "vehicle_class": "vehicle class", "model_answer": "model: lane exits reach the tolerable level at",
-            "practice_lowest_mps": "operators: lowest restricting reading [m/s, 10-min mean equivalent]",
-            "practice_highest_mps": "operators: highest [m/s]", "practice_lowest_site": "lowest: where",
-            "operators": "operators", "verdict": "model against practice",
+            "ban_from": "operators ban this class from (10-min mean equivalent)",
+            "closure_from": "operators close the road from", "operators": "operators with a rule for it",
+            "verdict": "model against practice",
             "incidents_open": "incidents per year, no rule (95 %)",
             "incidents_rule": "incidents per year, recommended rule (95 %)"})
         report.table(prac, "The operators' thresholds (docs/references.md, 'Operators' practice and field data'; gust "
@@ -203,10 +210,10 @@ def summary_lines(tables: dict, *, tolerable_per_mvkm: float, currency: str = "E
             lines.append(f"    {name}: {r[name]}")
     if tables["rule"] is not None:
         lines.append(rule_text(tables["rule"], tables["open"], currency))
-    lines.append("Against practice (lane exits; operators' lowest restricting 10-min mean equivalent):")
+    lines.append("Against practice (lane exits; operators' thresholds as 10-min mean equivalents):")
     for _, r in tables["practice"].iterrows():
         extra = f"; incidents/year no rule {r['incidents_open']}" if "incidents_open" in r else ""
         extra += f", with the rule {r['incidents_rule']}" if "incidents_rule" in r else ""
-        lines.append(f"  {r['vehicle_class']}: model {r['model_answer']}; operators from "
-                     f"{r['practice_lowest_mps']:.1f} m/s ({r['practice_lowest_site']}): {r['verdict']}{extra}")
+        lines.append(f"  {r['vehicle_class']}: model {r['model_answer']}; operators ban it from {r['ban_from']}, close "
+                     f"from {r['closure_from']}: {r['verdict']}{extra}")
     return lines

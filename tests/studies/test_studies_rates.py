@@ -38,7 +38,9 @@ def test_rates_scale_counts_and_intervals_and_refuse_zero_exposure():
 
 def test_crossing_reading_interpolates_and_says_when_not_reached():
     u = [10.0, 15.0, 20.0, 25.0]
-    assert crossing_reading(u, [0.0, 0.1, 0.5, 2.0], 1.0) == pytest.approx(20.0 + 5.0 * 0.5 / 1.5)
+    # log-linear between the bracketing readings: 0.5 at 20 and 2.0 at 25 reach 1.0 half-way (in log)
+    assert crossing_reading(u, [0.0, 0.1, 0.5, 2.0], 1.0) == pytest.approx(22.5)
+    assert crossing_reading(u, [0.0, 0.1, 1.0, 2.0], 0.2) == pytest.approx(15.0 + 5.0 * math.log(2) / math.log(10))
     # at or above the level already at the lowest reading: not bracketed, never a threshold
     assert math.isnan(crossing_reading(u, [0.0, 0.1, 0.5, 2.0], 0.0))
     assert math.isnan(crossing_reading(u, [0.0, 0.1, 0.5, 0.9], 1.0))
@@ -49,8 +51,11 @@ def test_a_saturated_lowest_reading_is_not_bracketed_and_says_below():
     c = bracketed_crossing(u, [20.0, 40.0, 80.0], 10.0)
     assert c.status == "not_bracketed" and not c.bracketed and math.isnan(c.reading_mps)
     assert c.text() == "not bracketed: below 5 m/s"
-    ok = bracketed_crossing(u, [0.0, 40.0, 80.0], 10.0)
-    assert ok.bracketed and ok.reading_mps == pytest.approx(5.0 + 5.0 * 10.0 / 40.0) and ok.text() == "6.2 m/s"
+    ok = bracketed_crossing(u, [1.0, 100.0, 800.0], 10.0)
+    assert ok.bracketed and ok.resolved and ok.reading_mps == pytest.approx(7.5) and ok.text() == "7.5 m/s"
+    # no event below the crossing: it lies somewhere between the two readings, and says so
+    gap = bracketed_crossing(u, [0.0, 40.0, 80.0], 10.0)
+    assert gap.bracketed and not gap.resolved and gap.reading_mps == 5.0 and gap.text() == "between 5 and 10 m/s"
     high = bracketed_crossing(u, [0.0, 1.0, 2.0], 10.0)
     assert high.status == "not_reached" and high.text() == "not reached up to 15 m/s"
     assert bracketed_crossing(u, [np.nan] * 3, 1.0).status == "no_data"
@@ -69,8 +74,8 @@ def test_tolerable_readings_flag_a_saturated_lowest_bin_per_direction():
     tol = tolerable_readings(curves, 10.0, by=("wind_direction_deg",)).set_index("wind_direction_deg")
     assert tol.loc[0.0, "status_central"] == "not_bracketed" and math.isnan(tol.loc[0.0, "reading_central_mps"])
     assert tol.loc[0.0, "answer"] == "not bracketed: below 5 m/s"
-    assert tol.loc[90.0, "status_central"] == "bracketed"
-    assert tol.loc[90.0, "reading_central_mps"] == pytest.approx(5.0 + 6.0 * 10.0 / 500.0)
+    assert tol.loc[90.0, "status_central"] == "bracketed" and not tol.loc[90.0, "resolved"]
+    assert tol.loc[90.0, "answer"] == "between 5 and 11 m/s"
     # the zero count's upper bound (3.69 per 1e5 vkm = 36.9 per million) is above 10: the interval's lower end
     # is not bracketed either, and says so
     assert tol.loc[90.0, "status_cautious"] == "not_bracketed"
@@ -98,7 +103,7 @@ def test_risk_curves_keep_zero_counts_and_form_rates_per_mvkm_and_passage():
     assert len(curves) == 2 * 2 * 7
     tol = tolerable_readings(curves, 5.0)
     car = tol.set_index("vehicle_class").loc["car"]
-    # car protrusion: 0 at 17.5, 10 at 22.5 per mvkm -> reaches 5 at 20.0
-    assert car["reading_central_mps"] == pytest.approx(20.0)
+    # car protrusion: 0 at 17.5, 10 at 22.5 per mvkm -> reaches 5 between the two
+    assert car["answer"] == "between 17.5 and 22.5 m/s" and car["reading_central_mps"] == 17.5
     # the zero count's upper bound at 17.5 (36.9 per million) is above 5: the cautious end is not bracketed
     assert car["status_cautious"] == "not_bracketed" and math.isnan(car["reading_cautious_mps"])

@@ -151,3 +151,20 @@ def test_replicates_measure_the_spread_beyond_poisson():
     assert single["dof"] == 0 and single["dispersion"] == 1.0  # one replicate: nothing measured, Poisson assumed
     table = replicate_dispersion(*_replicates(clustered), event_types=("protrusion", "conflict"))
     assert dispersion_map(table)[("van", "conflict_contact")] == 1.0
+
+
+def test_below_a_limit_curve_the_open_roads_curve_applies():
+    from crosswind_traci.studies.policies import SpeedLimit
+
+    table = pd.DataFrame(_curve("car", "conflict_contact", [(0.0, 20.0, 0.0), (20.0, 60.0, 1e-5)])
+                         + _curve("car", "conflict_contact", [(20.0, 60.0, 5e-6)], limit=80.0))
+    risk = RiskModel(table)
+    u = np.array([12.0, 30.0])
+    # a limit measured only from 20 m/s says nothing about 12 m/s: the open road's 0 there, not its 5e-6 held
+    assert risk.rate_per_vkm("car", "conflict_contact", u, 80.0).tolist() == pytest.approx([0.0, 5e-6])
+    climate = cl.DirectionalWeibull("one", (cl.WeibullSector(0.0, 1.0, 2.0, 10.0),))
+    limit = Policy("limit10", "", speed_limits=(SpeedLimit(10.0, 9.0, speed_kmh=80.0),))
+    traffic = Traffic({"car": 1000.0}, 2.0, {"car": 100.0}, {"car": 1.45})
+    r = evaluate_climate([limit], climate, risk, traffic, COSTS, event_types=("conflict_contact",)).iloc[0]
+    assert r["conflict_contact_per_year"] == pytest.approx(8766.0 * math.exp(-4.0) * 2000 * 5e-6, rel=1e-9)
+    assert r["below_range_events_per_year"] == 0.0
