@@ -188,6 +188,13 @@ def verdict(model, practice_lo: float, practice_hi: float) -> str:
     if status != "bracketed":
         return "no data"
     v = model["reading_central_mps"]
+    if not bool(model.get("resolved", True)):  # the answer lies between two simulated readings
+        below, above = model["bracket_below_mps"], model["bracket_above_mps"]
+        if above < practice_lo:
+            return "more restrictive than every operator"
+        if below > practice_hi:
+            return "less restrictive than every operator"
+        return "overlaps the operators' range (between two simulated readings)"
     if v < practice_lo:
         return "more restrictive than every operator"
     if v > practice_hi:

@@ -61,7 +61,8 @@ def plot_risk_curves(curves: pd.DataFrame, event_type: str, *, ratio: float = fl
     directions = directions or [None]
     ncols = min(2, len(directions))
     nrows = int(np.ceil(len(directions) / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(6.2 * ncols, 3.9 * nrows), squeeze=False, sharey=True)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(6.2 * ncols, 3.9 * nrows), squeeze=False, sharex=True,
+                             sharey=True)
     classes = sorted(sub["vehicle_class"].unique())
     for ax in axes.ravel()[len(directions):]:
         ax.set_visible(False)
@@ -77,13 +78,11 @@ def plot_risk_curves(curves: pd.DataFrame, event_type: str, *, ratio: float = fl
             x = g["reading_mps"].to_numpy() + (i - (len(classes) - 1) / 2) * 0.12
             pos = g["count"].to_numpy() > 0
             ax.errorbar(x[pos], r[pos], yerr=[r[pos] - lo[pos], hi[pos] - r[pos]], color=st["color"],
-                        marker=st["marker"], ls=st["linestyle"], ms=4, capsize=2, lw=1, label=cls)
-            ax.plot(x[~pos], hi[~pos], "v", color=st["color"], mfc="none", ms=6,
-                    label=None if pos.any() else f"{cls} (no event)")
+                        marker=st["marker"], ls=st["linestyle"], ms=4, capsize=2, lw=1)
+            ax.plot(x[~pos], hi[~pos], "v", color=st["color"], mfc="none", ms=6)
         if tolerable_per_mvkm:
             ax.axhline(tolerable_per_mvkm, color="k", ls="--", lw=0.9)
         ax.set_yscale("log")
-        ax.set_xlabel("anemometer reading, 10-min mean [m/s]")
         ax.set_title("all directions" if d is None else f"wind from {d:g} deg", fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
         if np.isfinite(ratio) and ratio > 0:
@@ -91,12 +90,16 @@ def plot_risk_curves(curves: pd.DataFrame, event_type: str, *, ratio: float = fl
             sec.set_xlabel("U10 [m/s]", fontsize=8)
     for row in axes:
         row[0].set_ylabel(f"{event_type.replace('_', ' ')} per million veh-km")
-    handles, labels = axes[0, 0].get_legend_handles_labels()
-    extra = [plt.Line2D([], [], color="k", ls="--", lw=0.9),
-             plt.Line2D([], [], color="0.3", marker="v", mfc="none", ls="none")]
-    fig.legend(handles + extra, labels + [f"tolerable level ({tolerable_per_mvkm:g} per million veh-km)"
-                                          if tolerable_per_mvkm else "", "upper bound of a bin with no event"],
-               loc="lower center", ncol=4, fontsize=8, frameon=False)
+    for ax in axes[-1]:
+        ax.set_xlabel("anemometer reading, 10-min mean [m/s]")
+    handles = [plt.Line2D([], [], **{**class_style(c, classes), "ms": 5}) for c in classes]
+    labels = list(classes)
+    handles += [plt.Line2D([], [], color="0.3", marker="v", mfc="none", ls="none")]
+    labels += ["upper bound of a bin with no event"]
+    if tolerable_per_mvkm:
+        handles.append(plt.Line2D([], [], color="k", ls="--", lw=0.9))
+        labels.append(f"tolerable level ({tolerable_per_mvkm:g} per million veh-km)")
+    fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8, frameon=False)
     fig.suptitle(f"{event_type.replace('_', ' ')}: rate with 95 % Garwood interval", fontsize=11)
     fig.tight_layout(rect=(0, 0.07, 1, 0.97))
     return fig

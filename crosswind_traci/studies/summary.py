@@ -119,8 +119,9 @@ def rule_text(rule, open_row, currency: str) -> str:
     text += " In brackets: 95 % intervals from the events the runs counted."
     unresolved = rule.get("incidents_per_year_unresolved", np.nan)
     if np.isfinite(unresolved) and unresolved > 0:
-        text += (f" Simulated readings without any incident cannot rule out up to {unresolved:,.3g} more a year "
-                 "(their Garwood upper bounds): longer runs resolve that.")
+        text += (f" The runs are too short to rule out more: the simulated readings without any incident leave up "
+                 f"to {unresolved:,.3g} a year unresolved (their Garwood upper bounds; the full study's longer runs "
+                 "shrink this).")
     return text
 
 
