@@ -114,7 +114,8 @@ def characteristic_report(table: pd.DataFrame, out_dir, report, *, lane_width_m:
                               aggfunc="first").reset_index()
     pivot.columns = [c if isinstance(c, str) else f"{c:g} km/h [m/s, at angle]" for c in pivot.columns]
     report.table(pivot, f"Critical gust speed, minimum over {angles}, by vehicle speed: read across a row to see how "
-                        "speed lowers a class's answer", labels={c: c for c in pivot.columns})
+                        "speed lowers a class's answer",
+                 labels={c: c.replace("_", " ") for c in pivot.columns})
     extrapolated = sorted(set(table.loc[table["calibration"] != "paper", "vehicle_class"]))
     if extrapolated:
         report.caveat("Classes " + ", ".join(extrapolated) + " are extrapolated (not calibrated against measured "

@@ -145,7 +145,7 @@ def plot_pareto(table: pd.DataFrame, x="delay_vehicle_hours_per_year", y="accide
     ax.set_xlabel("delay [vehicle-hours per year]")
     ax.set_ylabel(f"expected accident cost [{currency} per year]")
     ax.set_xscale("symlog", linthresh=1.0)
-    ax.set_yscale("symlog", linthresh=1.0)
+    ax.set_yscale("log" if (table[y] > 0).all() else "symlog", **({} if (table[y] > 0).all() else {"linthresh": 1.0}))
     ax.set_title(title, fontsize=10)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)

@@ -105,18 +105,18 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{text} [{time.perf_counter() - t0:.0f} s]", flush=True)
 
     say(f"[1/5] risk curves on {facts.title_text()}")
-    design, curves, risk_dir, dispersion = _risk_curves(args, demo_design(scenario, counted, args.full), out, report)
-    say("[2/5] site map")
-    _site_map(site, risk_dir, out, report)
-    say("[3/5] characteristic curves of every class over wind angles "
+    design, curves, risk_dir, dispersion = _risk_curves(args, demo_design(scenario, counted, args.full), out, report,
+                                                        site)
+    say("[2/5] characteristic curves of every class over wind angles "
         f"{DEFAULT_ANGLES_DEG[0]:g}-{DEFAULT_ANGLES_DEG[-1]:g} deg")
     classes = sorted(set(curves["vehicle_class"])) if len(curves) else []
     _characteristic(args, classes, facts, out, report)
-    say("[4/5] closure rules on the site's directional climate")
+    say("[3/5] closure rules on the site's directional climate")
     closure = closure_study(curves, out / "closure", report, length_km=facts.exposed_length_km,
                             dispersion=dispersion)
-    say("[5/5] wind-barrier layouts")
+    say("[4/5] wind-barrier layouts")
     _barriers(args, scenario, site, counted, out, report)
+    say("[5/5] the summary")
     worst = pd.read_csv(out / "risk" / "tolerable_readings_worst_direction.csv")
     heights = shipped_class_heights()
     masses = {c: float(load_vehicle_class(c).mass_kg) for c in classes if c in heights}
@@ -157,8 +157,9 @@ def _report(args, facts) -> Report:
     return report
 
 
-def _risk_curves(args, design: RiskDesign, out: Path, report: Report):
-    """The risk-curve sweep (bracketed), its curves, the replicates' dispersion and the report section."""
+def _risk_curves(args, design: RiskDesign, out: Path, report: Report, site):
+    """The risk-curve sweep (bracketed), its curves, the replicates' dispersion, the site map and the risk
+    curves' report section."""
     risk_dir = out / "sweeps" / "risk"
     design, curves, result = run_bracketed(design, risk_dir, READING_EDGES_MPS, tolerable_per_mvkm=TOLERABLE_PER_MVKM,
                                            workers=args.workers, progress=not args.no_progress, standin=args.standin,
@@ -175,6 +176,7 @@ def _risk_curves(args, design: RiskDesign, out: Path, report: Report):
     disp.to_csv(out / "replicate_dispersion.csv", index=False)
     by_feature = None if args.standin else risk_curves_from_sweep(risk_dir, READING_EDGES_MPS, by_feature=True)
     runs_info = run_facts(risk_dir)
+    _site_map(site, risk_dir, out, report)
     risk_report(curves, out / "risk", report, tolerable_per_mvkm=TOLERABLE_PER_MVKM, ratio=reading_per_u10(risk_dir),
                 by_feature=by_feature, description=(
                     "Rates of wind-induced events per million vehicle-km by vehicle class, wind direction and "

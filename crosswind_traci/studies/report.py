@@ -53,6 +53,11 @@ _UNITS = (("_vehicle_hours_per_year", "veh-h/year"), ("_vehicle_hours", "veh-h/y
           ("_kmh", "km/h"), ("_deg", "deg"), ("_pct", "%"), ("_km", "km"), ("_m", "m"), ("_s", "s"), ("_h", "h"))
 
 
+def _number(v: float) -> str:
+    """A float for a table: 3 significant digits, thousands separated from 1000 on."""
+    return f"{v:,.0f}" if abs(v) >= 999.5 else f"{v:.3g}"
+
+
 def column_label(name: str, currency: str = "EUR") -> str:
     """A table header with its unit, from a tidy column name: ``reading_central_mps`` -> ``reading central
     [m/s]``, ``cost_per_year_hi`` -> ``cost, 95 % high [EUR/year]``.
@@ -246,7 +251,7 @@ class Report:
         self._target.append("<ul>" + "".join(f"<li>{html.escape(str(i))}</li>" for i in items) + "</ul>")
         return self
 
-    def table(self, frame: pd.DataFrame, caption: str = "", *, float_format: str = "{:.3g}",
+    def table(self, frame: pd.DataFrame, caption: str = "", *, float_format: str | None = None,
               max_rows: int = 60, labels: dict | None = None, red=None) -> "Report":
         """Add a table (NaN as a dash, inf as infinity) that scrolls inside its box when it is wide.
 
@@ -259,8 +264,8 @@ class Report:
             The table.
         caption : str
             Its caption: what to look at.
-        float_format : str
-            Format of floats.
+        float_format : str, optional
+            Format of floats (default: 3 significant digits, thousands separated from 1000 on).
         max_rows : int
             Rows shown; the rest are counted below (they are in the CSV table).
         labels : dict, optional
@@ -283,7 +288,8 @@ class Report:
             cells = []
             for j, v in enumerate(r):
                 if isinstance(v, float):
-                    text = "&ndash;" if pd.isna(v) else ("&infin;" if v == float("inf") else float_format.format(v))
+                    text = "&ndash;" if pd.isna(v) else ("&infin;" if v == float("inf") else
+                                                          (float_format.format(v) if float_format else _number(v)))
                 else:
                     text = html.escape(str(v))
                 bad = bool(mask.iat[i, j]) if mask is not None else False

@@ -82,10 +82,13 @@ def plot_site_map(site, events: pd.DataFrame | None = None, *, bin_m: float = MA
     """
     plt = pyplot()
     cws = list(site.carriageways)
-    fig = plt.figure(figsize=(12.0, 5.2 + 2.3 * len(cws)))
-    grid = fig.add_gridspec(1 + len(cws), 1, height_ratios=[3.0] + [1.4] * len(cws), hspace=0.45)
-    ax = fig.add_subplot(grid[0])
     net = read_network_geometry(site.net_file)
+    xy = np.vstack([np.asarray(lane.shape_xy_m) for e in net.edges.values() if not e.internal for lane in e.lanes])
+    span = np.ptp(xy, axis=0) + 1.0
+    plan_h = float(np.clip(9.5 * span[1] / span[0], 1.6, 6.0))  # the plan to scale, within limits [in]
+    fig = plt.figure(figsize=(12.0, plan_h + 1.2 + 2.1 * len(cws)))
+    grid = fig.add_gridspec(1 + len(cws), 1, height_ratios=[plan_h + 0.6] + [1.6] * len(cws), hspace=0.5)
+    ax = fig.add_subplot(grid[0])
     for edge in net.edges.values():
         if not edge.internal:
             for lane in edge.lanes:
@@ -103,11 +106,13 @@ def plot_site_map(site, events: pd.DataFrame | None = None, *, bin_m: float = MA
         colour, marker = FEATURE_MARKERS.get(f.kind, ("k", "."))
         x, y = site.carriageway(f.carriageway).xy_m(np.array([0.5 * (f.start_chainage_m + f.end_chainage_m)]))
         ax.plot(x, y, marker=marker, color=colour, ls="none", ms=7, zorder=4,
-                label=f.kind.replace("_", " ") if f.kind not in marked else None)
+                label=f"{f.kind.replace('_', ' ')} (feature)" if f.kind not in marked else None)
         marked.add(f.kind)
     for a in site.anemometers:
         ax.plot(a.x_m, a.y_m, marker="*", color="k", ms=11, ls="none", zorder=5)
-        ax.annotate(f"anemometer {a.name}", (a.x_m, a.y_m), xytext=(5, 6), textcoords="offset points", fontsize=7)
+        ax.annotate(f"anemometer {a.name}", (a.x_m, a.y_m), xytext=(0, 16), textcoords="offset points", fontsize=7,
+                    ha="center", bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="0.6", lw=0.5),
+                    arrowprops=dict(arrowstyle="-", color="0.5", lw=0.5), zorder=7)
     where = events_by_chainage(events, bin_m)
     where = where[where["event_type"].isin(event_types)]
     if len(where):
@@ -121,9 +126,15 @@ def plot_site_map(site, events: pd.DataFrame | None = None, *, bin_m: float = MA
             size = 15.0 + 185.0 * g["events"].to_numpy(float) / max(1.0, float(tot["events"].max()))
             ax.scatter(x, y, s=size, facecolors="none", edgecolors="k", lw=0.7, zorder=6)
         ax.scatter([], [], s=60, facecolors="none", edgecolors="k", label=f"events per {bin_m:g} m (area)")
-    ax.set_aspect("equal", adjustable="datalim")
+    if span[1] / span[0] >= 0.08:
+        ax.set_aspect("equal", adjustable="box")
+    else:  # a nearly straight road: widen the plan across it (not to scale)
+        mid = float(np.mean(xy[:, 1]))
+        ax.set_ylim(mid - 0.06 * span[0], mid + 0.06 * span[0])
+        ax.set_ylabel("y (north) [m], not to scale")
     ax.set_xlabel("x (east) [m]")
-    ax.set_ylabel("y (north) [m]")
+    if not ax.get_ylabel():
+        ax.set_ylabel("y (north) [m]")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
     ax.set_title(title or f"{site.name}: exposed road, features and where events happen", fontsize=10)
     classes = sorted(where["vehicle_class"].unique()) if len(where) else []
