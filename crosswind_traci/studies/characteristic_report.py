@@ -103,7 +103,8 @@ def characteristic_report(table: pd.DataFrame, out_dir, report, *, lane_width_m:
     for criterion in sorted(set(table["criterion"])):
         fig = plot_characteristic_curves(table, criterion)
         path = out_dir / f"characteristic_{criterion}.png"
-        report.figure(fig, path=path, caption=f"{criterion.replace('_', ' ')}: the lower a class's line, the more sensitive it is; "
+        report.figure(fig, path=path,
+                      caption=f"{criterion.replace('_', ' ')}: the lower a class's line, the more sensitive it is; "
                            "the left panel's labels show the wind angle of each minimum (beyond 90 deg the wind "
                            "blows against the travel); the right panel shows how much the angle matters.")
         plt.close(fig)

@@ -382,11 +382,13 @@ def _report_policies(report, chosen, freq, series, climate, records, traffic, co
                  "the runs' counts", labels=labels)
     fig = plot_pareto(freq, title="trade-off: expected accident cost against delay (Weibull climate)",
                       currency=costs.currency, recommended=str(best["policy"]))
-    report.figure(fig, path=out_dir / "pareto_weibull.png", caption="Pareto front: rules to the lower left are better in both; hollow red squares are dominated "
+    report.figure(fig, path=out_dir / "pareto_weibull.png",
+                  caption="Pareto front: rules to the lower left are better in both; hollow red squares are dominated "
                        "(another rule is no worse in both and better in one); the star is the recommended rule, the "
                        "front's lowest total cost (accident cost + value of the delay).")
     plt.close(fig)
-    report.table(policy_table(series, costs.currency), "Per year, time-series method (one year of 10-min records with each rule's "
+    report.table(policy_table(series, costs.currency),
+                 "Per year, time-series method (one year of 10-min records with each rule's "
                  "lag, hysteresis and minimum duration): a rule whose numbers differ much from the frequency "
                  "method's acts on few, clustered readings", labels=labels)
     report.paragraph(f"The year of records reaches {records['mean_mps'].max():.1f} m/s (10-min mean) and "
@@ -404,7 +406,8 @@ def _storm_replays(report, storm_policies, storm, risk, traffic, out_dir: Path) 
         replay = storm_replay(POLICIES[name], storm, risk, traffic)
         replay.to_csv(out_dir / f"storm_replay_{name}.csv", index=False)
         fig = plot_storm(replay, name)
-        report.figure(fig, path=out_dir / f"storm_replay_{name}.png", caption=f"Storm replay with {name}: readings, the rule's actions (shaded) and expected events "
+        report.figure(fig, path=out_dir / f"storm_replay_{name}.png",
+                      caption=f"Storm replay with {name}: readings, the rule's actions (shaded) and expected events "
                            f"per 10 minutes; open road {replay['expected_events_open'].sum():.3g}, with the policy "
                            f"{replay['expected_events_policy'].sum():.3g} expected events over the storm")
         plt.close(fig)

@@ -193,7 +193,8 @@ def _site_map(site, risk_dir: Path, out: Path, report: Report) -> None:
     fig = plot_site_map(site, events)
     (out / "site").mkdir(parents=True, exist_ok=True)
     report.heading("The site and where events happen")
-    report.figure(fig, path=out / "site" / "site_map.png", caption="Top: the road in plan, coloured by exposure (tunnel, bridge deck, viaduct, embankment, "
+    report.figure(fig, path=out / "site" / "site_map.png",
+                  caption="Top: the road in plan, coloured by exposure (tunnel, bridge deck, viaduct, embankment, "
                        "cutting), with its features and anemometers; circles: events per 200 m of road, all risk "
                        "runs pooled. Below: the same events along each carriageway by chainage, stacked by class: "
                        "look for the stretches that carry most of them.")

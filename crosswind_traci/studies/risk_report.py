@@ -199,7 +199,8 @@ def risk_report(curves: pd.DataFrame, out_dir, report: Report, *, tolerable_per_
             continue
         fig = plot_risk_curves(oc, event, ratio=ratio, tolerable_per_mvkm=tolerable_per_mvkm)
         path = out_dir / f"risk_{event}.png"
-        report.figure(fig, path=path, caption=f"{event.replace('_', ' ')}: where a class's line crosses the dashed tolerable level is "
+        report.figure(fig, path=path,
+                      caption=f"{event.replace('_', ' ')}: where a class's line crosses the dashed tolerable level is "
                            "the reading it reaches it at; a line that starts above the level has no answer inside "
                            "the simulated readings; hollow triangles are the upper bounds of bins with no event "
                            "(the runs cannot show a rate below them).")
