@@ -112,7 +112,7 @@ def protrusion_threshold(vehicle: str, *, speed_kmh: float = 100.0, wind_angle_d
             "per_phase_mps": per_phase.tolist()}
 
 
-def standalone_table(study: SensitivityStudy) -> pd.DataFrame:
+def standalone_table(study: SensitivityStudy, progress: bool = True) -> pd.DataFrame:
     """One row per (class, input, level) with the phase-averaged protrusion threshold and its change from
     the base; an input whose value makes the driver loop unstable is reported as such (no threshold).
 
@@ -120,6 +120,8 @@ def standalone_table(study: SensitivityStudy) -> pd.DataFrame:
     ----------
     study : SensitivityStudy
         The study (its classes, gust and inputs).
+    progress : bool
+        Show a progress bar (one step per threshold: a class at one input value).
 
     Returns
     -------
@@ -129,11 +131,18 @@ def standalone_table(study: SensitivityStudy) -> pd.DataFrame:
     """
     kw = dict(speed_kmh=study.speed_kmh, wind_angle_deg=study.wind_angle_deg, gust_duration_s=study.gust_duration_s,
               phases=study.phases, grid_step_mps=study.grid_step_mps, grid_max_mps=study.grid_max_mps)
+    from tqdm import tqdm
+
     rows = []
+    cases = len(study.classes) * (1 + 2 * sum(1 for i in study.inputs if i.standalone))
+    bar = tqdm(total=cases, unit="threshold", desc="sensitivity: standalone thresholds", disable=not progress,
+               dynamic_ncols=True)
     for cls in study.classes:
         # the input's base value stands for the class's own default preview time (protrusion_threshold's driver)
         tau0 = default_driver(cls).preview_time_s
+        bar.set_postfix_str(f"{cls}, base")
         base = protrusion_threshold(cls, **kw)
+        bar.update(1)
         rows.append({"vehicle_class": cls, "input": "base", "level": "base", "value": np.nan,
                      "threshold_mps": base["threshold_mps"], "threshold_min_mps": base["threshold_min_mps"],
                      "threshold_max_mps": base["threshold_max_mps"], "note": ""})
@@ -151,14 +160,17 @@ def standalone_table(study: SensitivityStudy) -> pd.DataFrame:
                 elif inp.name == "gain_scale":
                     args["gain_scale"] = value / inp.base
                 note = ""
+                bar.set_postfix_str(f"{cls}, {inp.name} {level}")
                 try:
                     r = protrusion_threshold(cls, **args)
                 except ConfigError as exc:  # an unstable driver loop (the physics core's driver check)
                     r = {"threshold_mps": np.nan, "threshold_min_mps": np.nan, "threshold_max_mps": np.nan}
                     note = f"not simulated: {exc}"[:160]
+                bar.update(1)
                 rows.append({"vehicle_class": cls, "input": inp.name, "level": level, "value": value,
                              "threshold_mps": r["threshold_mps"], "threshold_min_mps": r["threshold_min_mps"],
                              "threshold_max_mps": r["threshold_max_mps"], "note": note})
+    bar.close()
     out = pd.DataFrame(rows)
     base = out[out["input"] == "base"].set_index("vehicle_class")["threshold_mps"]
     out["base_threshold_mps"] = out["vehicle_class"].map(base)

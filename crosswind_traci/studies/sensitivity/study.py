@@ -228,7 +228,7 @@ def run_study(study: SensitivityStudy, out_dir, *, workers=None, progress: bool 
     workers : int, optional
         Parallel runs of the coupled sweep (default: the number of cores).
     progress : bool
-        Show the sweep's progress bar.
+        Show the progress bars (standalone thresholds, the sweep).
     report : Report, optional
         Add the sections to this report (default: a new one).
     demonstration : bool
@@ -243,7 +243,7 @@ def run_study(study: SensitivityStudy, out_dir, *, workers=None, progress: bool 
     out_dir.mkdir(parents=True, exist_ok=True)
     report = report or Report("Sensitivity of the crosswind results to uncertain inputs", demonstration=demonstration,
                               subtitle=scenario_facts(study.scenario).road_text())
-    stand = standalone_table(study)
+    stand = standalone_table(study, progress=progress)
     stand.to_csv(out_dir / "sensitivity_standalone.csv", index=False)
     coupled = pd.DataFrame()
     if study.coupled and any(i.coupled for i in study.inputs):
