@@ -13,20 +13,19 @@ with columns time, mean, gust, direction.
 """
 import argparse
 
-import pandas as pd
-
 from _common import DEFAULT_SCENARIO, add_scenario
 from crosswind_traci.studies.climate import load_storm, load_synthetic_year, load_weibull, read_anemometer_csv
 from crosswind_traci.studies.closure_study import closure_study, default_traffic
 from crosswind_traci.studies.evaluate import UnitCosts
+from crosswind_traci.coupling.policy_library import shipped_class_heights
 from crosswind_traci.studies.facts import scenario_facts
-from crosswind_traci.studies.policies import shipped_class_heights
 from crosswind_traci.studies.report import Report
+from crosswind_traci.studies.risk_curves_file import risk_curves_argument
 
 
 def main(argv=None):
     p = add_scenario(argparse.ArgumentParser(description=__doc__.splitlines()[0]), str(DEFAULT_SCENARIO))
-    p.add_argument("--curves", required=True, help="risk_curves.csv of analysis/risk_curves.py")
+    p.add_argument("--curves", required=True, type=risk_curves_argument, help="risk_curves.csv of analysis/risk_curves.py")
     p.add_argument("--out", default="results/closure")
     p.add_argument("--climate", default=None)
     p.add_argument("--records", default=None)
@@ -40,7 +39,7 @@ def main(argv=None):
     p.add_argument("--cost-sideslip", type=float, default=200_000.0)
     p.add_argument("--draws", type=int, default=400, help="draws of the rates for the 95 %% intervals")
     a = p.parse_args(argv)
-    curves = pd.read_csv(a.curves)
+    curves = a.curves
     facts = scenario_facts(a.scenario)
     length = a.length_km if a.length_km is not None else facts.exposed_length_km
     classes = sorted(set(curves["vehicle_class"]))

@@ -1,4 +1,4 @@
-"""Gust zones (GLOSSARY, "Gust zones") and the edge table that finds vehicles in them cheaply.
+"""Gust zones (docs/glossary.md, "Gust zones") and the edge table that finds vehicles in them cheaply.
 
 A gust zone is a stretch of one carriageway, in chainage, on which the coupling simulates the lateral
 dynamics of every vehicle. :func:`zones_from_gust_profile` makes zones from the local gust along a
@@ -16,10 +16,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
-#: default activation gust [m/s] (GLOSSARY: chosen so that no vehicle class can protrude below it).
-#: Measured with the physics core of 2026-12-14 (``tests/coupling/test_coupling_zones.py`` checks it for
-#: every shipped class): a crosswind *step from calm* to this speed, held 30 s, at 60-120 km/h and two
+#: default activation gust [m/s] (docs/glossary.md: chosen so that no vehicle class can protrude below it).
+#: ``tests/coupling/test_coupling_zones.py`` checks it for every shipped class: a crosswind *step from
+#: calm* to this speed, held 30 s, at 60-120 km/h and two
 #: driver phases, each class with its own driver, moves no class's outline across a 3.6 m lane's marking.
 #: The binding class is the empty box truck (0.55 m of margin, 0.24 m of it used at a 1 m/s step: it
 #: protrudes from a ~2.3 m/s step; car 8.4, van 3.9, laden truck 4.2, coach 4.0 m/s), so the
@@ -51,16 +52,28 @@ def zones_from_gust_profile(carriageway: str, chainage_m, gust_mps, *, activatio
 
     Parameters
     ----------
+    carriageway : str
+        The carriageway's name.
     chainage_m, gust_mps : array_like, shape (n,)
-        The local gust at vehicle height along the carriageway (increasing chainage).
+        The local gust [m/s] at vehicle height along the carriageway (increasing chainage [m]).
     activation_mps : float
-        A zone opens where the gust reaches it, and closes where it falls below
+        A zone opens where the gust reaches it [m/s], and closes where it falls below
         ``activation_mps - hysteresis_mps``.
+    hysteresis_mps : float
+        [m/s]
     run_in_m : float
-        Added upstream of each zone (clipped at chainage 0); overlapping zones are merged.
+        Added upstream of each zone [m] (clipped at chainage 0); overlapping zones are merged.
+    carriageway_length_m : float, optional
+        Where a zone open at the last point ends [m] (default: the last chainage).
+    prefix : str, optional
+        The zones' names are ``{prefix}_z{i}`` (default: the carriageway's name).
     excluded : array_like of bool, shape (n,), optional
-        Points that belong to no zone whatever the gust (GLOSSARY: tunnels and fully sheltered sections);
-        a zone closes where they begin. (The run-in of the next zone may reach back into them.)
+        Points that belong to no zone whatever the gust (docs/glossary.md: tunnels and fully sheltered
+        sections); a zone closes where they begin. (The run-in of the next zone may reach back into them.)
+
+    Returns
+    -------
+    tuple of GustZone
     """
     x = np.asarray(chainage_m, dtype=float)
     g = np.asarray(gust_mps, dtype=float).copy()
@@ -133,13 +146,26 @@ class ZoneMap:
                         self.edge_start[gaps[k]] = (ci, b)
         #: the edges the coupling polls each step
         self.edges = tuple(self.edge_start)
+        self._search = self._search_tables()
 
     def _overlaps(self, ci: int, a: float, b: float) -> bool:
         s, e = self._zstart[ci], self._zend[ci]
         return bool(np.any((s <= b) & (e >= a)))
 
     def locate(self, cw_index, chainage_m) -> np.ndarray:
-        """Global zone index of each (carriageway, chainage), -1 outside every zone."""
+        """Global zone index of each (carriageway, chainage), -1 outside every zone.
+
+        Parameters
+        ----------
+        cw_index : array_like of int
+            Carriageway of each position.
+        chainage_m : array_like of float
+            Chainage of each position [m].
+
+        Returns
+        -------
+        ndarray of int
+        """
         ci = np.asarray(cw_index, dtype=int)
         x = np.asarray(chainage_m, dtype=float)
         out = np.full(x.shape, -1, dtype=int)
@@ -153,6 +179,138 @@ class ZoneMap:
             out[np.flatnonzero(m)[ok]] = idx[k[ok]]
         return out
 
+    def _search_tables(self) -> tuple:
+        """:meth:`locate`'s per-carriageway sorted zone starts, ends and global indices, concatenated, for
+        the compiled search :func:`_locate_zones`: (starts, ends, index, offsets, counts)."""
+        starts, ends, index, offsets, counts = [], [], [], [], []
+        for name in self.cw_names:
+            idx = [i for i, z in enumerate(self.zones) if z.carriageway == name]
+            offsets.append(len(index))
+            counts.append(len(idx))
+            starts += [self.zones[i].start_chainage_m for i in idx]
+            ends += [self.zones[i].end_chainage_m for i in idx]
+            index += idx
+        return (np.array(starts, dtype=float), np.array(ends, dtype=float), np.array(index, dtype=np.int64),
+                np.array(offsets, dtype=np.int64), np.array(counts, dtype=np.int64))
+
+    def locate_rows(self, cw_index, chainage_m, rows, out) -> None:
+        """:meth:`locate` for some rows, in one compiled pass (the same comparisons), written into ``out``.
+
+        Parameters
+        ----------
+        cw_index : ndarray of int64
+            Carriageway of each position.
+        chainage_m : ndarray of float
+            Chainage of each position [m].
+        rows : ndarray of int
+            The rows to locate.
+        out : ndarray of int64
+            Receives the global zone index of each given row (-1 outside every zone); other rows are left
+            as they are.
+        """
+        _locate_zones(cw_index, chainage_m, rows, *self._search, out)
+
     @classmethod
     def from_site(cls, site, zones):
+        """The zone map of a site's carriageways.
+
+        Parameters
+        ----------
+        site : Site
+            The site (its ``carriageways``).
+        zones : sequence of GustZone
+            The zones.
+
+        Returns
+        -------
+        ZoneMap
+        """
         return cls(site.carriageways, zones)
+
+
+@dataclass(frozen=True)
+class ZoneEdges:
+    """The SUMO side of a :class:`ZoneMap`: its edges as codes, and the lanes the coupling polls each step.
+
+    Attributes
+    ----------
+    edges : tuple of str
+        The zone edges (``ZoneMap.edges``); an edge's code is its index here.
+    start_chainage_m : ndarray of float
+        Chainage of each edge's start [m].
+    carriageway : ndarray of int64
+        Carriageway index of each edge.
+    lane_width_m : ndarray of float
+        Width of each edge's lane 0 [m] (the lanes of one edge are taken equally wide).
+    lane_count : ndarray of int64
+        Lanes of each edge.
+    lane_ids : list of str
+        Every lane of the zone edges, edge by edge: polled each step, so that a vehicle's lane index comes
+        with its lane's list instead of one ``getLaneIndex`` call per vehicle.
+    lane_edge, lane_index : ndarray of int64
+        Edge code and lane index of each polled lane.
+    zone : ndarray of int64
+        Zone of each edge that lies wholly (its longest lane, + 1 m) in one zone, else -2 (the edge
+        straddles a zone's end: its vehicles are located by chainage each step).
+    """
+
+    edges: tuple
+    start_chainage_m: np.ndarray
+    carriageway: np.ndarray
+    lane_width_m: np.ndarray
+    lane_count: np.ndarray
+    lane_ids: list
+    lane_edge: np.ndarray
+    lane_index: np.ndarray
+    zone: np.ndarray
+
+    @classmethod
+    def from_sumo(cls, zone_map: ZoneMap, traci_module) -> "ZoneEdges":
+        """The zone edges' lanes as a running simulation has them.
+
+        Parameters
+        ----------
+        zone_map : ZoneMap
+            The zones and their edges.
+        traci_module : module
+            ``libsumo`` or ``traci`` (started): lane widths, counts and lengths.
+
+        Returns
+        -------
+        ZoneEdges
+        """
+        edges = tuple(zone_map.edges)
+        start = np.array([zone_map.edge_start[e][1] for e in edges], dtype=float)
+        cw = np.array([zone_map.edge_start[e][0] for e in edges], dtype=np.int64)
+        lane_width = np.array([float(traci_module.lane.getWidth(f"{e}_0")) for e in edges])
+        lane_count = np.array([int(traci_module.edge.getLaneNumber(e)) for e in edges], dtype=np.int64)
+        lanes = [(f"{e}_{k}", code, k) for code, e in enumerate(edges) for k in range(int(lane_count[code]))]
+        zone = np.full(len(edges), -2, dtype=np.int64)
+        for code, e in enumerate(edges):
+            length = max(float(traci_module.lane.getLength(f"{e}_{k}")) for k in range(int(lane_count[code])))
+            ends = zone_map.locate(np.array([cw[code]] * 2), np.array([start[code], start[code] + length + 1.0]))
+            if ends[0] >= 0 and ends[0] == ends[1]:
+                zone[code] = ends[0]
+        return cls(edges, start, cw, lane_width, lane_count, [lane for lane, _, _ in lanes],
+                   np.array([code for _, code, _ in lanes], dtype=np.int64),
+                   np.array([k for _, _, k in lanes], dtype=np.int64), zone)
+
+
+@njit(cache=True)
+def _locate_zones(cw, chain, rows, starts, ends, index, offsets, counts, out):
+    """``out[r]`` = ZoneMap.locate(cw[r], chain[r]) for the given rows (-1 outside every zone): the last zone
+    of the carriageway starting at or before the chainage (``searchsorted(..., side="right") - 1``), if the
+    chainage is not past its end. Same comparisons as ZoneMap.locate, without its per-call numpy work."""
+    for r in rows:
+        a = offsets[cw[r]]
+        x = chain[r]
+        lo = 0
+        hi = counts[cw[r]]
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if starts[a + mid] <= x:
+                lo = mid + 1
+            else:
+                hi = mid
+        k = lo - 1
+        out[r] = index[a + k] if k >= 0 and x <= ends[a + k] else -1

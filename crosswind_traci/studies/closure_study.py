@@ -14,10 +14,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..coupling.policy_library import POLICIES, shipped_class_heights
+from ..coupling.rules import Policy
 from .climate import DirectionalWeibull, load_storm, load_synthetic_year, load_weibull, record_step_s
 from .evaluate import Traffic, UnitCosts, evaluate_climate, evaluate_records, pareto_front, policy_regimes
 from .facts import exposed_length_km  # noqa: F401  (re-exported: the studies' exposed length)
-from .policies import POLICIES, Policy, shipped_class_heights
 from .report import Report, pyplot
 from .risk_model import DEFAULT_DRAWS, RiskModel, nearest_direction
 

@@ -34,7 +34,7 @@ from .characteristic import DEFAULT_ANGLES_DEG, characteristic_wind_curves
 from .characteristic_report import characteristic_report
 from .closure_study import closure_study
 from .facts import duration_text, run_facts, site_facts
-from .policies import shipped_class_heights
+from ..coupling.policy_library import shipped_class_heights
 from .report import Report, pyplot
 from .risk_report import risk_report
 from .risk_study import (DEFAULT_SCENARIO, TOLERABLE_PER_MVKM, RiskDesign, reading_per_u10, risk_curves_from_sweep,

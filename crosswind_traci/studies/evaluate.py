@@ -18,7 +18,7 @@ For each reading interval ``j`` of weight ``w_{d,j}`` hours per year with the wi
 - cost = sum_e events_e * cost_e + delay * value_of_time.
 
 Time series (:func:`evaluate_records`) apply the rules' lag, hysteresis and minimum durations
-(:func:`.policies.rule_active`) and are scaled to a year; the Weibull climate (:func:`evaluate_climate`)
+(:func:`crosswind_traci.coupling.rules.rule_active`) and are scaled to a year; the Weibull climate (:func:`evaluate_climate`)
 gives frequencies without time order, so there every rule acts exactly at its threshold (stated in the
 result's ``method``). The rules act on the reading alone, whatever the direction, so closure, ban and
 speed-limit hours and delays follow from the climate without simulation uncertainty; expected events and
@@ -34,7 +34,8 @@ import numpy as np
 import pandas as pd
 
 from .climate import HOURS_PER_YEAR, DirectionalWeibull, record_step_s
-from .policies import Policy, resolve_classes, rule_active, rule_active_static
+from ..coupling.policy_library import resolve_classes
+from ..coupling.rules import Policy, rule_active, rule_active_static
 from .risk_model import RiskModel, nearest_direction
 
 __all__ = ["COUNTED_EVENTS", "INCIDENT_EVENTS", "CONFLICT_EVENTS", "RiskModel", "Traffic", "UnitCosts",

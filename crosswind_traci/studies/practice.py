@@ -11,8 +11,8 @@ anemometer).
 
 Groups of vehicles in the operators' rules, resolved from the classes' data (:func:`class_groups`):
 ``all``; ``cars`` (body height < 1.8 m); ``vans`` (1.8-2.2 m); ``high_sided`` (>= 2.2 m, as the rule library's
-bans, :data:`.policies.HIGH_SIDED_HEIGHT_M`); ``wind_sensitive`` (vans and high-sided vehicles under 10 t, the
-Great Belt's definition); ``bus`` (buses and coaches).
+bans, :data:`crosswind_traci.coupling.policy_library.HIGH_SIDED_HEIGHT_M`); ``wind_sensitive`` (vans and
+high-sided vehicles under 10 t, the Great Belt's definition); ``bus`` (buses and coaches).
 """
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .policies import HIGH_SIDED_HEIGHT_M, MPH
+from ..coupling.policy_library import HIGH_SIDED_HEIGHT_M, MPH
 
 #: body height below which a class is a car, for the operators' groups [m] (assumption: cars and estates
 #: are under 1.8 m, vans 1.8-2.2 m)

@@ -20,7 +20,7 @@ from ..sweep.dataset import read_table
 from ..sweep.engine import run_sweep, summary
 from ..sweep.spec import parse_sweep
 from ..sweep.study_file import DEFAULT_SCENARIO  # the studies' default scenario (re-exported)
-from .policies import POLICIES
+from ..coupling.policy_library import POLICIES
 from .risk import risk_curves
 
 #: tolerable rate of an event [per million vehicle-km] marked on the risk curves and used for the readings at

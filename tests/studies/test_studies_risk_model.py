@@ -7,7 +7,8 @@ import pytest
 
 from crosswind_traci.studies import climate as cl
 from crosswind_traci.studies.evaluate import Traffic, UnitCosts, evaluate_climate, evaluate_records
-from crosswind_traci.studies.policies import POLICIES, Closure, Policy
+from crosswind_traci.coupling.policy_library import POLICIES
+from crosswind_traci.coupling.rules import Closure, Policy
 from crosswind_traci.studies.risk_model import RiskModel, interpolation_weights, nearest_direction
 
 TRAFFIC = Traffic(flow_vph={"car": 1000.0, "lorry": 100.0}, exposed_length_km=2.0,
@@ -154,7 +155,7 @@ def test_replicates_measure_the_spread_beyond_poisson():
 
 
 def test_below_a_limit_curve_the_open_roads_curve_applies():
-    from crosswind_traci.studies.policies import SpeedLimit
+    from crosswind_traci.coupling.rules import SpeedLimit
 
     table = pd.DataFrame(_curve("car", "conflict_contact", [(0.0, 20.0, 0.0), (20.0, 60.0, 1e-5)])
                          + _curve("car", "conflict_contact", [(20.0, 60.0, 5e-6)], limit=80.0))
