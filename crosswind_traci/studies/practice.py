@@ -224,7 +224,7 @@ def plausibility(worst: pd.DataFrame, heights_m: dict, masses_kg: dict | None = 
     -------
     DataFrame
         ``vehicle_class``, ``model_answer`` (text), ``ban_from`` and ``closure_from`` (the lowest such
-        threshold, as a 10-min mean equivalent, with where), ``practice_lowest_mps``, ``practice_highest_mps``
+        threshold, as a 10-min mean equivalent, with where; ``"none"`` where no operator has one), ``practice_lowest_mps``, ``practice_highest_mps``
         [m/s] (over every restricting rule), ``operators``, ``verdict``.
     """
     table = practice_table(heights_m, masses_kg, gust_factor)
@@ -233,7 +233,7 @@ def plausibility(worst: pd.DataFrame, heights_m: dict, masses_kg: dict | None = 
     def lowest(p, action):
         q = p[p["action"] == action]
         if q.empty:
-            return "-"
+            return "none"
         r = q.loc[q["mean_equivalent_mps"].idxmin()]
         return f"{r['mean_equivalent_mps']:.1f} m/s ({r['site']}, {r['reading']} {r['threshold_mps']:.1f} m/s)"
 

@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from ..sweep.dataset import read_table
-from ..sweep.engine import run_sweep, summary
+from ..sweep.engine import load_plan, run_sweep, summary
 from ..sweep.spec import parse_sweep
 from ..sweep.study_file import DEFAULT_SCENARIO  # the studies' default scenario (re-exported)
 from ..coupling.policy_library import POLICIES
@@ -276,6 +276,7 @@ def run_bracketed(design: RiskDesign, sweep_dir, reading_edges_mps, *, tolerable
     (RiskDesign, DataFrame, SweepResult)
         The design as finally run, its curves (:func:`risk_curves_from_sweep`) and the last sweep result.
     """
+    design = earlier_additions(design, sweep_dir)
     while True:
         spec = design.spec(standin=standin, name=name)
         say(f"{name}: {len(spec.runs)} coupled runs (U10 {_u10_text(design)}; directions "
@@ -298,6 +299,36 @@ def run_bracketed(design: RiskDesign, sweep_dir, reading_edges_mps, *, tolerable
             for r in todo.head(6).itertuples()) + (" ..." if len(todo) > 6 else "")
             + " -> adding U10 " + ", ".join(f"{u:g} m/s from {d:g} deg" for d, u in added))
         design = dataclasses.replace(design, lower_u10_mps=tuple(design.lower_u10_mps) + tuple(added))
+
+
+def earlier_additions(design: RiskDesign, sweep_dir) -> RiskDesign:
+    """The design with the lower U10 that an earlier :func:`run_bracketed` into ``sweep_dir`` added (read from
+    its ``plan.json``), so that running it again resumes that sweep instead of being refused as another one.
+
+    Parameters
+    ----------
+    design : RiskDesign
+        The design as given.
+    sweep_dir : str or Path
+        The sweep directory (no ``plan.json`` yet: the design unchanged).
+
+    Returns
+    -------
+    RiskDesign
+    """
+    if not (Path(sweep_dir) / "plan.json").is_file():
+        return design
+    lowest = min(design.u10_mps)
+    have = set(design.lower_u10_mps)
+    added = []
+    for run in load_plan(sweep_dir).get("runs", []):
+        p = run.get("parameters", {})
+        d, u = float(p.get("wind_direction_deg", np.nan)), float(p.get("wind_speed_mps", np.nan))
+        if p.get("policy", "open") == "open" and d in design.directions_deg and u < lowest - 1e-9 \
+                and (d, u) not in have:
+            have.add((d, u))
+            added.append((d, u))
+    return dataclasses.replace(design, lower_u10_mps=tuple(design.lower_u10_mps) + tuple(sorted(added)))
 
 
 def _u10_text(design: RiskDesign) -> str:

@@ -108,9 +108,10 @@ def plot_site_map(site, events: pd.DataFrame | None = None, *, bin_m: float = MA
         ax.plot(x, y, marker=marker, color=colour, ls="none", ms=7, zorder=4,
                 label=f"{f.kind.replace('_', ' ')} (feature)" if f.kind not in marked else None)
         marked.add(f.kind)
-    for a in site.anemometers:
+    for i, a in enumerate(sorted(site.anemometers, key=lambda a: a.x_m)):  # labels staggered: neighbours clear
         ax.plot(a.x_m, a.y_m, marker="*", color="k", ms=11, ls="none", zorder=5)
-        ax.annotate(f"anemometer {a.name}", (a.x_m, a.y_m), xytext=(0, 16), textcoords="offset points", fontsize=7,
+        ax.annotate(f"anemometer {a.name}", (a.x_m, a.y_m), xytext=(0, 14 + 16 * (i % 2)), textcoords="offset points",
+                    fontsize=7,
                     ha="center", bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="0.6", lw=0.5),
                     arrowprops=dict(arrowstyle="-", color="0.5", lw=0.5), zorder=7)
     where = events_by_chainage(events, bin_m)

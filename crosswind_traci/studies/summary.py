@@ -161,18 +161,25 @@ def add_summary(report, tables: dict, *, facts, design_text: str, tolerable_per_
             report.subheading("Which rule")
             report.paragraph(rule_text(tables["rule"], tables["open"], currency))
         report.subheading("Does the model agree with practice?")
-        prac = tables["practice"].drop(columns=["practice_lowest_mps", "practice_highest_mps"],
-                                       errors="ignore").rename(columns={
-            "vehicle_class": "vehicle class", "model_answer": "model: lane exits reach the tolerable level at",
-            "ban_from": "operators ban this class from (10-min mean equivalent)",
-            "closure_from": "operators close the road from", "operators": "operators with a rule for it",
-            "verdict": "model against practice",
-            "incidents_open": "incidents per year, no rule (95 %)",
-            "incidents_rule": "incidents per year, recommended rule (95 %)"})
+        practice = tables["practice"]
+        shown = [c for c in ("vehicle_class", "model_answer", "ban_from", "closure_from", "operators", "verdict")
+                 if c in practice.columns]
+        prac = practice[shown].rename(
+            columns={"vehicle_class": "vehicle class", "model_answer": "model: lane exits reach the tolerable level at",
+                     "ban_from": "operators ban this class from (10-min mean equivalent)",
+                     "closure_from": "operators close the road from", "operators": "operators with a rule for it",
+                     "verdict": "model against practice"})
         report.table(prac, "The operators' thresholds (docs/references.md, 'Operators' practice and field data'; gust "
-                     "thresholds divided by the site's gust factor) next to the model's answer, and the site's "
-                     "expected incidents per class and year: decades of operation under these rules bound what a "
-                     "credible model may say", labels={c: c for c in prac.columns})
+                     "thresholds divided by the site's gust factor) next to the model's answer: decades of operation "
+                     "under these rules bound what a credible model may say", labels={c: c for c in prac.columns})
+        incidents = [c for c in ("incidents_open", "incidents_rule") if c in practice.columns]
+        if incidents:
+            inc = practice[["vehicle_class", *incidents]].rename(columns={
+                "vehicle_class": "vehicle class", "incidents_open": "incidents per year, no rule (95 %)",
+                "incidents_rule": "incidents per year, recommended rule (95 %)"})
+            report.table(inc, "The site's expected incidents (lift-offs and sideslips) per class and year, with and "
+                         "without the recommended rule: compare them with the field data below",
+                         labels={c: c for c in inc.columns})
         un = tables["unrestricted"]
         if len(un):
             cells = ", ".join(f"{r.vehicle_class} {interval_cell(r.rate_per_mvkm, r.rate_per_mvkm_lo, r.rate_per_mvkm_hi)}"
@@ -215,6 +222,7 @@ def summary_lines(tables: dict, *, tolerable_per_mvkm: float, currency: str = "E
     for _, r in tables["practice"].iterrows():
         extra = f"; incidents/year no rule {r['incidents_open']}" if "incidents_open" in r else ""
         extra += f", with the rule {r['incidents_rule']}" if "incidents_rule" in r else ""
-        lines.append(f"  {r['vehicle_class']}: model {r['model_answer']}; operators ban it from {r['ban_from']}, close "
-                     f"from {r['closure_from']}: {r['verdict']}{extra}")
+        ban = "no operator bans it" if r["ban_from"] == "none" else f"operators ban it from {r['ban_from']}"
+        close = "none closes" if r["closure_from"] == "none" else f"close from {r['closure_from']}"
+        lines.append(f"  {r['vehicle_class']}: model {r['model_answer']}; {ban}, {close}: {r['verdict']}{extra}")
     return lines

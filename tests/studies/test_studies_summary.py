@@ -1,5 +1,6 @@
 """The executive summary: unbracketed answers in red, the summary box before the body. (The whole report on
 the test track, and that it never names the default network: test_studies_pipeline.py.)"""
+import dataclasses
 from pathlib import Path
 
 import pandas as pd
@@ -24,3 +25,22 @@ def test_summary_marks_unbracketed_answers_in_red(tmp_path):
     assert '<td class="bad">not bracketed: below 5 m/s</td>' in html
     assert html.index('class="front"') < html.index("<p>body</p>")
     assert Path(tmp_path / "r.html").stat().st_size > 0
+
+
+def test_a_bracketing_sweep_run_again_resumes_with_its_added_lower_winds(tmp_path):
+    """run_bracketed adds lower U10 to its sweep; the same study run again into the same folder starts from
+    those additions (read back from plan.json), so the sweep engine resumes it instead of refusing it as
+    another sweep."""
+    import json
+
+    from crosswind_traci.studies.risk_study import RiskDesign, earlier_additions
+
+    design = RiskDesign(u10_mps=(10.0, 15.0), directions_deg=(0.0, 90.0), limit_policies=(), replicates=1,
+                        end_s=420.0)
+    assert earlier_additions(design, tmp_path) == design  # no plan yet
+    extended = dataclasses.replace(design, lower_u10_mps=((0.0, 5.0),))
+    plan = {"runs": [{"run_id": r.run_id, "parameters": r.parameters} for r in extended.spec().runs]}
+    (tmp_path / "plan.json").write_text(json.dumps(plan))
+    again = earlier_additions(design, tmp_path)
+    assert again.lower_u10_mps == ((0.0, 5.0),)
+    assert {r.run_id for r in again.spec().runs} == {r["run_id"] for r in plan["runs"]}
