@@ -417,14 +417,18 @@ def _storm_replays(report, storm_policies, storm, risk, traffic, out_dir: Path) 
 
 
 def _report_caveats(report, risk, no_benefit, freq, curves) -> None:
+    def where(limit, directions):
+        dirs = sorted(d for d in directions.get(limit, ()) if d is not None)
+        return f" (wind from {', '.join(f'{d:g}' for d in dirs)} deg)" if dirs else ""
+
     if risk.substituted_limits:
         report.caveat("Speed limits without their own simulated curve use the nearest simulated limit above them "
-                      "(assumed no safer): " + ", ".join(f"{k:.0f} km/h -> {v:.0f} km/h"
+                      "(assumed no safer): " + ", ".join(f"{k:.0f} km/h -> {v:.0f} km/h{where(k, risk.substituted_directions)}"
                                                         for k, v in sorted(risk.substituted_limits.items())) + ".")
     if no_benefit:
-        report.caveat("Speed limits of " + ", ".join(f"{v:.0f}" for v in no_benefit) + " km/h have no simulated risk "
-                      "curve here: their rates are taken as the open road's (no safety benefit assumed), only "
-                      "their delay counts.")
+        report.caveat("Speed limits with no simulated risk curve at or above them: "
+                      + ", ".join(f"{v:.0f} km/h{where(v, risk.missing_directions)}" for v in no_benefit) + ". There their rates are taken "
+                      "as the open road's (no safety benefit assumed), only their delay counts.")
     if float(freq["extrapolated_hours_per_year"].max()) > 0:
         report.caveat(f"{freq['extrapolated_hours_per_year'].max():.2g} hours per year lie above the highest "
                       "simulated reading; there the highest bin's rate is used.")

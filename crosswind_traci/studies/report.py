@@ -37,7 +37,7 @@ h1{font-size:1.6rem}h2{font-size:1.25rem;border-bottom:1px solid #ccc;margin-top
 .scroll{overflow-x:auto;max-width:100%;margin:.5rem 0}
 table{border-collapse:collapse;font-size:.85rem}td,th{border:1px solid #ccc;padding:.2rem .45rem;
 text-align:right;white-space:nowrap}th{background:#f2f2f2;white-space:normal;min-width:4rem}
-td:first-child,th:first-child{text-align:left}td.wrap{white-space:normal;min-width:11rem;text-align:left}
+td:first-child,th:first-child{text-align:left}td.wrap{white-space:normal;min-width:9rem;text-align:left}
 p.caption{font-size:.85rem;color:#444;margin:.8rem 0 .2rem}
 .banner{background:#fff3cd;border:1px solid #e0c060;padding:.6rem 1rem;font-weight:600}
 .front{border:2px solid #345;border-radius:6px;padding:.2rem 1.2rem 1rem;margin:1rem 0;background:#f8fafc}

@@ -148,6 +148,10 @@ class RiskModel:
         self.top_mps = float(t["reading_hi_mps"].max())
         self.missing_limits: set = set()
         self.substituted_limits: dict = {}
+        #: limit -> the simulated directions [deg] (None: a model without directions) where it was substituted,
+        #: and where it was missing
+        self.substituted_directions: dict = {}
+        self.missing_directions: dict = {}
 
     @classmethod
     def from_curves(cls, curves: pd.DataFrame, *, use: str = "rate_per_mvkm", draws: int = 0, seed: int = 0,
@@ -231,9 +235,11 @@ class RiskModel:
                     if len(higher):
                         used = float(higher.min())
                         self.substituted_limits[limit] = used
+                        self.substituted_directions.setdefault(limit, set()).add(direction)
                         rows = t[np.isclose(t["speed_limit_kmh"].astype(float), used)]
                     else:
                         self.missing_limits.add(limit)
+                        self.missing_directions.setdefault(limit, set()).add(direction)
                         rows = t[t["speed_limit_kmh"].isna()]
             rows = rows.sort_values("reading_lo_mps")
             is_limit = limit is not None and bool(rows["speed_limit_kmh"].notna().any())

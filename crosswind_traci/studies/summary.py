@@ -167,7 +167,7 @@ def add_summary(report, tables: dict, *, facts, design_text: str, tolerable_per_
         prac = practice[shown].rename(
             columns={"vehicle_class": "vehicle class", "model_answer": "model: lane exits reach the tolerable level at",
                      "ban_from": "operators ban this class from (10-min mean equivalent)",
-                     "closure_from": "operators close the road from", "operators": "operators with a rule for it",
+                     "closure_from": "operators close the road from", "operators": "operators with a rule",
                      "verdict": "model against practice"})
         report.table(prac, "The operators' thresholds (docs/references.md, 'Operators' practice and field data'; gust "
                      "thresholds divided by the site's gust factor) next to the model's answer: decades of operation "
