@@ -39,17 +39,22 @@ def plot_characteristic_curves(table: pd.DataFrame, criterion: str):
     speeds = sorted(sub["speed_kmh"].unique())
     ref = REFERENCE_SPEED_KMH if REFERENCE_SPEED_KMH in speeds else speeds[len(speeds) // 2]
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(12.0, 4.4))
-    for cls in classes:
+    angles = sorted(sub["wind_angle_deg"].unique())
+    for i, cls in enumerate(classes):
         st = class_style(cls, classes)
+        # each class a little sideways of the next, so that classes with equal answers stay visible
+        share = (i - 0.5 * (len(classes) - 1)) * 0.012
         g = low[low["vehicle_class"] == cls].sort_values("speed_kmh")
+        x = g["speed_kmh"] + share * (speeds[-1] - speeds[0])
         y = g["critical_wind_min_mps"].replace(math.inf, np.nan)
-        a1.plot(g["speed_kmh"], y, label=cls, ms=5, **st)
-        for _, r in g.iterrows():
+        a1.plot(x, y, label=cls, ms=5, **st)
+        for xi, (_, r) in zip(x, g.iterrows()):
             if np.isfinite(r["critical_wind_min_mps"]):
-                a1.annotate(f"{r['at_wind_angle_deg']:g}°", (r["speed_kmh"], r["critical_wind_min_mps"]), fontsize=6,
+                a1.annotate(f"{r['at_wind_angle_deg']:g}°", (xi, r["critical_wind_min_mps"]), fontsize=6,
                             xytext=(3, 3), textcoords="offset points", color=st["color"])
         h = sub[(sub["vehicle_class"] == cls) & np.isclose(sub["speed_kmh"], ref)].sort_values("wind_angle_deg")
-        a2.plot(h["wind_angle_deg"], h["critical_wind_mps"].replace(math.inf, np.nan), label=cls, ms=5, **st)
+        a2.plot(h["wind_angle_deg"] + share * (angles[-1] - angles[0]), h["critical_wind_mps"].replace(math.inf, np.nan),
+                label=cls, ms=5, **st)
     a1.set_xlabel("vehicle speed [km/h]")
     a1.set_ylabel("critical gust speed, minimum over angle [m/s]")
     a1.set_title("lowest over the wind angles (label: the angle)", fontsize=10)
@@ -106,7 +111,9 @@ def characteristic_report(table: pd.DataFrame, out_dir, report, *, lane_width_m:
         report.figure(fig, path=path,
                       caption=f"{criterion.replace('_', ' ')}: the lower a class's line, the more sensitive it is; "
                            "the left panel's labels show the wind angle of each minimum (beyond 90 deg the wind "
-                           "blows against the travel); the right panel shows how much the angle matters.")
+                           "blows against the travel); the right panel shows how much the angle matters. The classes' "
+                           "points are set slightly apart sideways so that equal answers stay visible (the table "
+                           "below has the values).")
         plt.close(fig)
         paths[criterion] = path
     shown = low.assign(answer=[f"{v:.1f} at {a:g} deg" if np.isfinite(v) else "not reached"
