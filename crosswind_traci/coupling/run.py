@@ -20,6 +20,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import platform
 import sys
 import time
@@ -187,7 +188,9 @@ def run_scenario(path_or_config, out_dir, *, end_s: float | None = None, seed: i
     wall0 = time.perf_counter()
     overrides = dict(end_s=end_s, seed=seed, mode=mode, wind_speed_mps=wind_speed_mps,
                      wind_direction_deg=wind_direction_deg)
+    _stage(progress, "checking the inputs")
     scenario, site, fleet = _checked_inputs(path_or_config, overrides, fleet, wind, coupled, load_state)
+    _stage(progress and coupled, "operating envelope (the drivers' stable set)")
     envelope = checked_envelope(scenario, site, wind) if coupled else {}
     out_dir = prepare_out_dir(out_dir, overwrite=overwrite)
     run_id = out_dir.resolve().name
@@ -254,6 +257,7 @@ def _simulate(scenario: Scenario, site, fleet, wind, coupled: bool, loop: "_Loop
     """The warm state, SUMO from it to ``end_s`` with the coupling and the policy; what it reaches is kept in
     ``loop`` (also when it stops early)."""
     loop.t_setup = loop.t_warm = time.perf_counter()
+    _stage(progress, "warm state (cached after the first run; building it runs SUMO to the warm-up's end)")
     state, state_origin = resolve_warm_state(scenario, Path(load_state) if load_state else None,
                                              Path(save_state) if save_state else None, backend)
     loop.t_warm = time.perf_counter()
@@ -264,12 +268,15 @@ def _simulate(scenario: Scenario, site, fleet, wind, coupled: bool, loop: "_Loop
     args = _sumo_command(scenario, backend, state, fcd_output)
     info["sumo_args"] = args
     warm_end = scenario.begin_s + scenario.warmup_s
+    _stage(progress, f"starting SUMO ({backend})")
     traci.start(args)
     loop.traci = traci
     t_start = float(traci.simulation.getTime())
     loop.counts["loaded_at_start"] = int(traci.vehicle.getIDCount())
     loop.count_from_s = max(t_start, warm_end) if state is None else t_start
     if coupled:
+        _stage(progress, "wind field (synthesis of the turbulence) and the coupling (first use compiles the "
+                         "physics kernel)")
         wind = wind if wind is not None else build_wind_source(scenario, site, duration_s=scenario.end_s - t_start + 1.0)
         loop.wind = wind
         loop.coupling, loop.policy = _attach(traci, scenario, site, wind, fleet, loop.count_from_s, run_id, info)
@@ -411,8 +418,8 @@ def _step_loop(traci, end_s: float, t_start: float, loop: _Loop, progress: bool)
             loop.coupling.step()
         if int(round(now * 10)) % 100 == 0:
             loop.samples.append(int(traci.vehicle.getIDCount()))
-        if bar is not None:
-            bar.update(now - bar.n - t_start)
+        if bar is not None and int(now - t_start) > bar.n:   # whole simulated seconds
+            bar.update(int(now - t_start) - bar.n)
     loop.loop_seconds = time.perf_counter() - t_loop
     loop.loop_cpu_seconds = time.process_time() - c_loop
 
@@ -480,7 +487,13 @@ def write_outputs_for(out_dir, run_id, mode, coupling, info, output_set=None):
 def _progress(enabled: bool, total: float):
     if not enabled:
         return None
-    return tqdm(total=total, unit="sim-s", desc="crosswind run")
+    return tqdm(total=int(math.ceil(total - 1e-9)), unit="sim-s", desc="crosswind run")
+
+
+def _stage(enabled: bool, text: str) -> None:
+    """One line on stderr saying what the run's setup is doing (with the progress bar)."""
+    if enabled:
+        print(f"crosswind run: {text} ...", file=sys.stderr, flush=True)
 
 
 # ------------------------------------------------------------------------------------------------

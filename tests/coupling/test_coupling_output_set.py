@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import tomllib
 from pathlib import Path
 
@@ -47,7 +48,11 @@ def test_printed_summary_and_result_carry_the_counts_of_run_json(tmp_path, capsy
     assert counts["events_protrusion"] > 0  # the test track at U10 20 m/s: the count is not a stray 0
     printed = capsys.readouterr().out
     assert f"protrusion={counts['events_protrusion']}," in printed and f"conflict={counts['events_conflict']}," in printed
-    res = R.run_scenario(_raw(speed_mps=20.0), tmp_path / "api")
+    res = R.run_scenario(_raw(speed_mps=20.0), tmp_path / "api", progress=True)
+    shown = capsys.readouterr().err   # the setup's stages, then a bar in whole simulated seconds
+    for stage in ("checking the inputs", "operating envelope", "warm state", "starting SUMO", "wind field"):
+        assert f"crosswind run: {stage}" in shown, stage
+    assert re.search(r"\b\d+/\d+ \[", shown) and not re.search(r"\d\.\d{3,}/", shown)
     on_disk = json.loads((tmp_path / "api" / "run.json").read_text())
     assert res.info["counts"] == on_disk["counts"] and res.info["counts"]["events_protrusion"] > 0
     events = pd.read_parquet(tmp_path / "api" / "events.parquet")
