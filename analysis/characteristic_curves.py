@@ -3,7 +3,7 @@
 
     python analysis/characteristic_curves.py [--scenario SCENARIO.toml] [--out results/characteristic]
         [--speeds 60 80 100 120] [--angles 60 75 90 105 120 135 150] [--classes compact_car coach ...]
-        [--criteria protrusion lift_off_warning] [--no-progress]
+        [--criteria protrusion ltr_warning] [--no-progress]
 
 The scenario's network gives the lane width of the protrusion criterion and names the report. Writes
 characteristic_wind_curves.csv, characteristic_minimum_over_angle.csv, characteristic_*.png and report.html.
@@ -24,7 +24,7 @@ def main(argv=None):
     p.add_argument("--classes", nargs="+", default=None, help="default: every shipped class")
     p.add_argument("--speeds", type=float, nargs="+", default=[60.0, 80.0, 100.0, 120.0])
     p.add_argument("--angles", type=float, nargs="+", default=list(DEFAULT_ANGLES_DEG))
-    p.add_argument("--criteria", nargs="+", default=["protrusion", "lift_off_warning"])
+    p.add_argument("--criteria", nargs="+", default=["protrusion", "ltr_warning"])
     p.add_argument("--no-progress", action="store_true")
     a = p.parse_args(argv)
     facts = scenario_facts(a.scenario)

@@ -40,8 +40,9 @@ PLACE_COLUMNS = ("edge", "lane", "pos_m", "x_m", "y_m", "lon_deg", "lat_deg")
 ZONE_LAYER, EVENT_LAYER = 2, 4
 #: translucent colours (r,g,b,a): zones yellow; events by type
 ZONE_COLOR = "255,200,0,90"
-EVENT_COLORS = {"protrusion": "255,120,0,200", "conflict": "255,0,0,220", "lift_off": "160,0,255,220",
-                "lift_off_warning": "200,120,255,200", "sideslip": "0,160,255,200"}
+EVENT_COLORS = {"protrusion": "255,120,0,200", "conflict": "255,0,0,220", "ltr_warning": "220,180,255,180",
+                "wheel_lift": "200,120,255,200", "sideslip_warning": "120,200,255,180", "lift_off": "160,0,255,220",
+                "sideslip": "0,160,255,220", "road_departure": "120,0,0,230"}
 OTHER_EVENT_COLOR = "128,128,128,200"
 
 

@@ -8,8 +8,12 @@ stated gust is found by bisection on the wind speed for these criteria (docs/glo
 
 - ``protrusion``: the body outline (length x width rectangle turned by the yaw angle) crosses a lane marking
   (a lane ``lane_width_m`` wide, the vehicle starting at its centre);
-- ``lift_off_warning``: load_transfer_ratio >= 0.9 (the level of EN 14067-6's dQ/Q0 criterion);
-- ``lift_off``: load_transfer_ratio >= 1.
+- ``ltr_warning``: an axle's load transfer ratio >= 0.9 (the level of EN 14067-6's dQ/Q0 criterion; a
+  warning);
+- ``wheel_lift``: an axle's load transfer ratio >= 1 at any instant (a warning: the vehicle rides on);
+- ``lift_off``: the whole vehicle's load transfer ratio >= 1 held 0.5 s (an incident, the physics' own
+  verdict: :mod:`crosswind_traci.physics.incidents`);
+- ``sideslip``: an axle at its friction limit held 0.5 s (an incident, likewise).
 
 Default gust (stated in every table): the seed paper's simulator condition, a uniform crosswind switched on
 from calm for 2 s (Maruyama & Yamazaki 2006, Fig. 12), with the default driver, and 6 s of simulated time
@@ -36,11 +40,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..physics.incidents import LTR_WARNING_LEVEL, WHEEL_LIFT_LTR
 from ..physics import Fleet, load_vehicle_class, simulate_vehicle
+from ..physics import columns as C
 from ..wind import pulse
 
 #: the criteria a characteristic curve can refer to (module docstring)
-CRITERIA = ("protrusion", "lift_off_warning", "lift_off")
+CRITERIA = ("protrusion", "ltr_warning", "wheel_lift", "lift_off", "sideslip")
 #: JH expressway lane width (and the seed paper's 3.6 m lane) [m]
 DEFAULT_LANE_WIDTH_M = 3.6
 #: relative wind angles of the curves [deg]: 60-150 (90 = the seed paper's crosswind; beyond 90 the wind
@@ -155,10 +161,14 @@ def criterion_reached(trace: pd.DataFrame, criterion: str, geometry: dict,
                                lane_width_m=lane_width_m, **geometry)
         return bool(np.max(exc) > 0.0)
     ltr = trace["load_transfer_ratio"].to_numpy()
-    if criterion == "lift_off_warning":
-        return bool(np.max(ltr) >= 0.9)
+    if criterion == "ltr_warning":
+        return bool(np.max(ltr) >= LTR_WARNING_LEVEL)
+    if criterion == "wheel_lift":
+        return bool(np.max(ltr) >= WHEEL_LIFT_LTR)
     if criterion == "lift_off":
-        return bool(np.max(ltr) >= 1.0)
+        return bool((trace["regime"] == "lifted").any())
+    if criterion == "sideslip":
+        return bool((trace["regime"] == "sideslip").any())
     raise ValueError(f"criterion {criterion!r}; allowed: {CRITERIA}")
 
 
@@ -280,16 +290,20 @@ def _peak_responses(vehicle: str, speed_kmh, angle_deg, wind_mps, gust: GustCase
         peak_ltr = np.maximum(peak_ltr, fleet.load_transfer_ratio[slots])
         if on_second is not None and (k + 1) % int(round(1.0 / dt)) == 0:
             on_second()
-    return peak_exc, peak_ltr
+    return peak_exc, peak_ltr, np.asarray(fleet.incident[slots]).copy()
 
 
-def _reached(criterion: str, peak_exc, peak_ltr):
+def _reached(criterion: str, peak_exc, peak_ltr, incident):
     if criterion == "protrusion":
         return peak_exc > 0.0
-    if criterion == "lift_off_warning":
-        return peak_ltr >= 0.9
+    if criterion == "ltr_warning":
+        return peak_ltr >= LTR_WARNING_LEVEL
+    if criterion == "wheel_lift":
+        return peak_ltr >= WHEEL_LIFT_LTR
     if criterion == "lift_off":
-        return peak_ltr >= 1.0
+        return incident == C.LIFTED
+    if criterion == "sideslip":
+        return incident == C.SIDESLIP
     raise ValueError(f"criterion {criterion!r}; allowed: {CRITERIA}")
 
 
@@ -333,17 +347,17 @@ def critical_wind_grid(vehicle: str, speeds_kmh, wind_angles_deg, criteria=("pro
         ``max_wind_mps``).
     """
     for c in criteria:
-        _reached(c, np.zeros(1), np.zeros(1))  # an unknown criterion fails before anything runs
+        _reached(c, np.zeros(1), np.zeros(1), np.zeros(1))  # an unknown criterion fails before anything runs
     cases = [(float(v), float(a)) for v in speeds_kmh for a in wind_angles_deg]
     coarse = np.arange(coarse_step_mps, float(max_wind_mps) + 1e-9, coarse_step_mps)
     if coarse.size == 0 or coarse[-1] < max_wind_mps - 1e-9:
         coarse = np.append(coarse, float(max_wind_mps))
     v = np.repeat([c[0] for c in cases], coarse.size)
     a = np.repeat([c[1] for c in cases], coarse.size)
-    exc, ltr = _peak_responses(vehicle, v, a, np.tile(coarse, len(cases)), gust, lane_width_m, driver, on_second)
+    exc, ltr, inc = _peak_responses(vehicle, v, a, np.tile(coarse, len(cases)), gust, lane_width_m, driver, on_second)
     first = {}
     for crit in criteria:
-        hit = _reached(crit, exc, ltr).reshape(len(cases), coarse.size)
+        hit = _reached(crit, exc, ltr, inc).reshape(len(cases), coarse.size)
         first[crit] = np.where(hit.any(axis=1), np.argmax(hit, axis=1), -1)
     # the fine grid: below each first coarse hit, for every case and criterion that has one
     fine = np.arange(step_mps, coarse_step_mps - 1e-9, step_mps)
@@ -352,12 +366,12 @@ def critical_wind_grid(vehicle: str, speeds_kmh, wind_angles_deg, criteria=("pro
     if jobs and fine.size:
         lows = np.array([coarse[first[c][i]] - coarse_step_mps if first[c][i] > 0 else 0.0 for c, i in jobs])
         winds = (lows[:, None] + fine[None, :]).ravel()
-        exc2, ltr2 = _peak_responses(vehicle, np.repeat([cases[i][0] for _, i in jobs], fine.size),
+        exc2, ltr2, inc2 = _peak_responses(vehicle, np.repeat([cases[i][0] for _, i in jobs], fine.size),
                                      np.repeat([cases[i][1] for _, i in jobs], fine.size), winds, gust,
                                      lane_width_m, driver, on_second)
         for k, (crit, i) in enumerate(jobs):
             sl = slice(k * fine.size, (k + 1) * fine.size)
-            hit = _reached(crit, exc2[sl], ltr2[sl])
+            hit = _reached(crit, exc2[sl], ltr2[sl], inc2[sl])
             found[(crit, i)] = float(winds[sl][np.argmax(hit)]) if hit.any() else float(coarse[first[crit][i]])
     rows = []
     for crit in criteria:
@@ -369,7 +383,7 @@ def critical_wind_grid(vehicle: str, speeds_kmh, wind_angles_deg, criteria=("pro
 
 
 def characteristic_wind_curves(classes, speeds_kmh=(60.0, 80.0, 100.0, 120.0), wind_angles_deg=DEFAULT_ANGLES_DEG,
-                               criteria=("protrusion", "lift_off_warning"), *, progress: bool = True,
+                               criteria=("protrusion", "ltr_warning"), *, progress: bool = True,
                                **kwargs) -> pd.DataFrame:
     """A table of critical gust speeds: one row per class, criterion, vehicle speed and wind angle
     (:func:`critical_wind_grid`), with a progress bar in simulated seconds.

@@ -34,7 +34,7 @@ DEFAULT_MIX = {"compact_car": 0.70, "light_van": 0.10, "box_truck_empty": 0.07, 
 #: assumption
 DEFAULT_FREE_SPEED_KMH = {"compact_car": 100.0, "light_van": 100.0, "box_truck_empty": 80.0,
                           "box_truck_laden": 80.0, "coach": 100.0}
-EVENT_TYPES = ("conflict_contact", "conflict_near_miss", "lift_off", "sideslip")
+EVENT_TYPES = ("conflict_contact", "conflict_near_miss", "lift_off", "sideslip", "road_departure")
 #: policies evaluated by default (the study devices always_* are not operating rules)
 DEFAULT_POLICIES = tuple(n for n in POLICIES if not n.startswith("always_"))
 

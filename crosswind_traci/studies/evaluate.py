@@ -42,9 +42,10 @@ __all__ = ["COUNTED_EVENTS", "INCIDENT_EVENTS", "CONFLICT_EVENTS", "RiskModel", 
            "direction_hours", "evaluate_climate", "evaluate_records", "pareto_front", "policy_regimes"]
 
 #: event types that count as accidents or near-accidents in the evaluation
-COUNTED_EVENTS = ("conflict_contact", "conflict_near_miss", "conflict", "lift_off", "sideslip", "protrusion")
+COUNTED_EVENTS = ("conflict_contact", "conflict_near_miss", "conflict", "lift_off", "sideslip", "road_departure",
+                  "protrusion")
 #: incidents (docs/glossary.md, Events) and conflicts (contact and near miss): the evaluation's sums
-INCIDENT_EVENTS = ("lift_off", "sideslip")
+INCIDENT_EVENTS = ("lift_off", "sideslip", "road_departure")
 CONFLICT_EVENTS = ("conflict_contact", "conflict_near_miss")
 
 
@@ -53,7 +54,7 @@ class UnitCosts:
     """Unit costs of the evaluation (one currency; defaults are illustrative assumptions, EUR).
 
     Defaults: a wind-induced contact between vehicles 60 000 (a damage-and-slight-injury collision), a
-    lift-off (overturning) 600 000 and a sideslip (leaving the lane out of control) 200 000 (orders of
+    lift-off (overturning) 600 000, a sideslip (leaving the lane out of control) and a road departure 200 000 each (orders of
     magnitude of European accident cost values per accident by severity, e.g. HEATCO-style tables:
     assumption, replace by the operator's own values); near misses and protrusions 0 (not accidents);
     value of time 20 per vehicle-hour (assumption, a European mixed-traffic figure).
@@ -61,7 +62,7 @@ class UnitCosts:
 
     per_event: dict = field(default_factory=lambda: {"conflict_contact": 60_000.0, "conflict_near_miss": 0.0,
                                                      "lift_off": 600_000.0, "sideslip": 200_000.0,
-                                                     "protrusion": 0.0})
+                                                     "road_departure": 200_000.0, "protrusion": 0.0})
     value_of_time_per_vehicle_hour: float = 20.0
     currency: str = "EUR"
 
@@ -260,7 +261,7 @@ def _accumulate(policy, risk: RiskModel, traffic: Traffic, costs: UnitCosts, mea
 
 def evaluate_climate(policies, climate: DirectionalWeibull, risk: RiskModel, traffic: Traffic,
                      costs: UnitCosts = UnitCosts(), *, event_types=("conflict_contact", "conflict_near_miss",
-                                                                      "lift_off", "sideslip"),
+                                                                      "lift_off", "sideslip", "road_departure"),
                      bin_width_mps: float = 0.25, max_mps: float = 60.0) -> pd.DataFrame:
     """Evaluate policies on a directional Weibull climate (frequency method, see the module docstring).
 
@@ -315,7 +316,7 @@ def evaluate_climate(policies, climate: DirectionalWeibull, risk: RiskModel, tra
 
 def evaluate_records(policies, records: pd.DataFrame, risk: RiskModel, traffic: Traffic,
                      costs: UnitCosts = UnitCosts(), *, event_types=("conflict_contact", "conflict_near_miss",
-                                                                      "lift_off", "sideslip"),
+                                                                      "lift_off", "sideslip", "road_departure"),
                      per_year: bool = True) -> pd.DataFrame:
     """Evaluate policies on anemometer records with lag, hysteresis and minimum durations.
 

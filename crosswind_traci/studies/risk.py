@@ -16,11 +16,12 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ..coupling.events import EVENT_TYPES as COUPLING_EVENT_TYPES
 from .rates import (BRACKETED, NO_DATA, NOT_BRACKETED, NOT_REACHED, PER_MILLION, Crossing, bracketed_crossing,
                     rate_with_interval)
 
 #: event types of docs/glossary.md ("Events") as the coupling writes them
-EVENT_TYPES = ("protrusion", "conflict", "lift_off", "lift_off_warning", "sideslip")
+EVENT_TYPES = COUPLING_EVENT_TYPES
 #: the columns read from the events table (one place to change if the coupling's names differ)
 EVENT_COLUMNS = {"class": "vehicle_class", "type": "event_type", "reading": "anemometer_mean_mps",
                  "conflict_kind": "conflict_kind", "feature": "feature_kind"}

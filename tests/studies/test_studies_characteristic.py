@@ -27,7 +27,8 @@ def test_bisection_finds_a_known_threshold_with_a_stand_in_model():
     def simulate(vehicle, speed_kmh, wind, duration_s, driver, wind_angle_deg):
         u = float(np.max(wind(np.zeros(1), np.array([1.0]))))
         return pd.DataFrame({"lateral_offset_m": [0.0, -(u / 20.0) ** 2], "yaw_angle_deg": [0.0, 0.0],
-                             "load_transfer_ratio": [0.0, u / 100.0]})
+                             "load_transfer_ratio": [0.0, u / 100.0],
+                             "regime": ["full", "lifted" if u >= 50.0 else "full"]})
 
     geometry = {"length_m": 4.0, "width_m": 1.7, "cg_from_front_m": 1.8}
     original = ch.class_geometry
@@ -35,9 +36,12 @@ def test_bisection_finds_a_known_threshold_with_a_stand_in_model():
     try:
         u = critical_wind_speed("x", 80.0, 90.0, "protrusion", simulate=simulate, tolerance_mps=0.01)
         assert u == pytest.approx(20.0 * math.sqrt(0.95), abs=0.01)
-        assert critical_wind_speed("x", 80.0, 90.0, "lift_off", simulate=simulate) == math.inf  # LTR 0.6 at 60
-        assert critical_wind_speed("x", 80.0, 90.0, "lift_off_warning", simulate=simulate, max_wind_mps=95.0,
+        assert critical_wind_speed("x", 80.0, 90.0, "wheel_lift", simulate=simulate) == math.inf  # LTR 0.6 at 60
+        assert critical_wind_speed("x", 80.0, 90.0, "ltr_warning", simulate=simulate, max_wind_mps=95.0,
                                    tolerance_mps=0.01) == pytest.approx(90.0, abs=0.01)
+        # lift-off is the physics' verdict (the regime after the held load transfer), not the peak LTR
+        assert critical_wind_speed("x", 80.0, 90.0, "lift_off", simulate=simulate,
+                                   tolerance_mps=0.01) == pytest.approx(50.0, abs=0.01)
     finally:
         ch.class_geometry = original
     with pytest.raises(ValueError):

@@ -99,8 +99,9 @@ def test_risk_curves_keep_zero_counts_and_form_rates_per_mvkm_and_passage():
     assert zero["rate_per_mvkm_hi"] == pytest.approx(-math.log(0.025) / 1e4 * 1e6)
     nm = curves.query("vehicle_class == 'car' and event_type == 'conflict_near_miss' and reading_mps == 22.5")
     assert nm["count"].item() == 1
-    # 2 classes x 2 bins x (5 types + contact + near miss)
-    assert len(curves) == 2 * 2 * 7
+    # 2 classes x 2 bins x (the coupling's event types + contact + near miss)
+    from crosswind_traci.studies.risk import EVENT_TYPES
+    assert len(EVENT_TYPES) == 8 and len(curves) == 2 * 2 * (len(EVENT_TYPES) + 2)
     tol = tolerable_readings(curves, 5.0)
     car = tol.set_index("vehicle_class").loc["car"]
     # car protrusion: 0 at 17.5, 10 at 22.5 per mvkm -> reaches 5 between the two
