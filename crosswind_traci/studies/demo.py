@@ -232,7 +232,7 @@ def _barriers(args, scenario, site, counted: float, out: Path, report: Report) -
         return
     study = dataclasses.replace(study, scenario=Path(scenario.file), layouts=tuple(fitting),
                                 end_s=scenario.begin_s + scenario.warmup_s + counted,
-                                **({} if args.full else {"wind_speed_mps": (25.0,), "replicates": 1}))
+                                **({} if args.full else {"wind_speed_mps": (22.0,), "replicates": 1}))
     report.heading("Wind-barrier placement (the sections below, up to the caveats)")
     if skipped:
         report.paragraph(f"Layouts that do not fit {site.name} were left out: {', '.join(skipped)}.")

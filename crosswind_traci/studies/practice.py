@@ -92,6 +92,8 @@ PRACTICE = (
 )
 #: where no operator restricts anyone (10-minute mean [m/s]): lane exits of every class must be rare below it
 UNRESTRICTED_MEAN_MPS = 10.0
+#: the incidents (docs/glossary.md, Events) compared with the operators' rules next to the lane exits
+INCIDENT_TYPES = ("lift_off", "sideslip", "road_departure")
 
 
 def class_groups(heights_m: dict, masses_kg: dict | None = None) -> dict:
@@ -203,7 +205,8 @@ def verdict(model, practice_lo: float, practice_hi: float) -> str:
 
 
 def plausibility(worst: pd.DataFrame, heights_m: dict, masses_kg: dict | None = None, *,
-                 gust_factor: float = 1.43, event_type: str = "protrusion") -> pd.DataFrame:
+                 gust_factor: float = 1.43, event_type: str = "protrusion",
+                 incident_types=None) -> pd.DataFrame:
     """Per class: the model's reading at the tolerable level next to the readings at which operators
     restrict that class (their lowest ban of it, their lowest closure of the road), and a verdict.
 
@@ -219,6 +222,9 @@ def plausibility(worst: pd.DataFrame, heights_m: dict, masses_kg: dict | None = 
         3-s gust / 10-min mean [-].
     event_type : str
         The model's event type compared (default lane exits: protrusions).
+    incident_types : sequence of str, optional
+        The incidents compared as well (``incident_answer``, ``incident_verdict``: the class's first one,
+        :func:`first_incident`); default :data:`INCIDENT_TYPES`.
 
     Returns
     -------
@@ -228,6 +234,7 @@ def plausibility(worst: pd.DataFrame, heights_m: dict, masses_kg: dict | None = 
         [m/s] (over every restricting rule), ``operators``, ``verdict``.
     """
     table = practice_table(heights_m, masses_kg, gust_factor)
+    incident_types = INCIDENT_TYPES if incident_types is None else tuple(incident_types)
     rows = []
 
     def lowest(p, action):
@@ -242,11 +249,48 @@ def plausibility(worst: pd.DataFrame, heights_m: dict, masses_kg: dict | None = 
         if p.empty:
             continue
         lo, hi = float(p["mean_equivalent_mps"].min()), float(p["mean_equivalent_mps"].max())
-        rows.append({"vehicle_class": m["vehicle_class"], "model_answer": m["answer"],
-                     "ban_from": lowest(p, "ban"), "closure_from": lowest(p, "closure"),
-                     "practice_lowest_mps": lo, "practice_highest_mps": hi,
-                     "operators": int(p["site"].nunique()), "verdict": verdict(m, lo, hi)})
+        row = {"vehicle_class": m["vehicle_class"], "model_answer": m["answer"],
+               "ban_from": lowest(p, "ban"), "closure_from": lowest(p, "closure"),
+               "practice_lowest_mps": lo, "practice_highest_mps": hi,
+               "operators": int(p["site"].nunique()), "verdict": verdict(m, lo, hi)}
+        # what the operators' rules are there to prevent: the class's first incident (a lane exit of a few cm
+        # is everyday driving, not what a ban or closure is set against)
+        first = first_incident(worst, m["vehicle_class"], incident_types)
+        if first is not None:
+            row |= {"incident_answer": f"{first['event_type'].replace('_', '-')} {first['answer']}",
+                    "incident_verdict": verdict(first, lo, hi)}
+        rows.append(row)
     return pd.DataFrame(rows)
+
+
+def first_incident(worst: pd.DataFrame, vehicle_class: str, incident_types=INCIDENT_TYPES):
+    """The class's incident type whose tolerable reading comes first (unbracketed answers before bracketed
+    ones, those by their central reading; not reached last).
+
+    Parameters
+    ----------
+    worst : DataFrame
+        :func:`.risk.worst_over` of the tolerable readings.
+    vehicle_class : str
+        The class.
+    incident_types : sequence of str
+        The incident event types.
+
+    Returns
+    -------
+    Series or None
+        Its row of ``worst`` (None: no incident type in it).
+    """
+    rows = worst[(worst["vehicle_class"] == vehicle_class) & worst["event_type"].isin(list(incident_types))]
+    if rows.empty:
+        return None
+    order = {"not_bracketed": 0, "bracketed": 1, "not_reached": 2}
+
+    def key(r):
+        central = r["reading_central_mps"] if r["status_central"] == "bracketed" else 0.0
+        return (order.get(r["status_central"], 3), float(central) if np.isfinite(central) else np.inf)
+
+    return min((r for _, r in rows.iterrows()), key=key)
 
 
 def unrestricted_rates(curves: pd.DataFrame, event_type: str = "protrusion",

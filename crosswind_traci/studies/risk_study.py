@@ -18,6 +18,7 @@ import pandas as pd
 
 from ..sweep.dataset import read_table
 from ..sweep.engine import load_plan, run_sweep, summary
+from ..sweep.run_check import envelope_refusals
 from ..sweep.spec import parse_sweep
 from ..sweep.study_file import DEFAULT_SCENARIO  # the studies' default scenario (re-exported)
 from ..coupling.policy_library import POLICIES
@@ -39,6 +40,8 @@ BRACKET_STEP_MPS = 5.0
 BRACKET_FLOOR_MPS = 5.0
 #: the event types whose readings the bracketing checks
 BRACKET_EVENTS = ("protrusion", "conflict", "lift_off", "sideslip")
+#: the runs a study left out because ``crosswind run`` refuses them (operating envelope), in the sweep folder
+REFUSED_RUNS_FILE = "refused_runs.csv"
 
 
 def _always_on_limit_kmh(policy) -> float | None:
@@ -279,6 +282,8 @@ def run_bracketed(design: RiskDesign, sweep_dir, reading_edges_mps, *, tolerable
     design = earlier_additions(design, sweep_dir)
     while True:
         spec = design.spec(standin=standin, name=name)
+        if not standin:
+            spec = _without_refused_runs(spec, design.scenario, sweep_dir, say)
         say(f"{name}: {len(spec.runs)} coupled runs (U10 {_u10_text(design)}; directions "
             f"{', '.join(f'{d:g}' for d in design.directions_deg)} deg)")
         result = run_sweep(spec, sweep_dir, workers=workers, progress=progress)
@@ -299,6 +304,25 @@ def run_bracketed(design: RiskDesign, sweep_dir, reading_edges_mps, *, tolerable
             for r in todo.head(6).itertuples()) + (" ..." if len(todo) > 6 else "")
             + " -> adding U10 " + ", ".join(f"{u:g} m/s from {d:g} deg" for d, u in added))
         design = dataclasses.replace(design, lower_u10_mps=tuple(design.lower_u10_mps) + tuple(added))
+
+
+def _without_refused_runs(spec, scenario, sweep_dir, say):
+    """The spec without the runs ``crosswind run`` would refuse for its operating envelope; those are listed
+    in ``refused_runs.csv`` (parameters and the refusal) and said, never run to a failure or taken as 0."""
+    refused = envelope_refusals(spec.runs, scenario)
+    rows = [{**{k: v for k, v in r.parameters.items()}, "run_id": r.run_id, "reason": refused[r.run_id]}
+            for r in spec.runs if r.run_id in refused]
+    Path(sweep_dir).mkdir(parents=True, exist_ok=True)
+    path = Path(sweep_dir) / REFUSED_RUNS_FILE
+    part = path.with_name(path.name + ".part")   # written whole, then renamed: never half a table
+    (pd.DataFrame(rows) if rows else pd.DataFrame(columns=["run_id", "reason"])).to_csv(part, index=False)
+    part.replace(path)
+    if rows:
+        points = sorted({(r["policy"], r["wind_speed_mps"], r["wind_direction_deg"]) for r in rows})
+        say("not run, outside the drivers' stable set (crosswind run refuses them; no answer there): "
+            + "; ".join(f"{p} U10 {u:g} m/s from {d:g} deg" for p, u, d in points[:8])
+            + (" ..." if len(points) > 8 else ""))
+    return dataclasses.replace(spec, runs=tuple(r for r in spec.runs if r.run_id not in refused))
 
 
 def earlier_additions(design: RiskDesign, sweep_dir) -> RiskDesign:

@@ -112,7 +112,7 @@ def rule_text(rule, open_row, currency: str) -> str:
             f"{rule['delay_vehicle_hours_per_year']:,.0f} vehicle-hours valued at {rule['time_cost_per_year']:,.0f} "
             f"{currency}), with {rule['closure_hours_per_year']:.1f} h of closure, {rule['ban_hours_per_year']:.1f} h "
             f"of class bans and {rule['speed_limit_hours_per_year']:.0f} h of speed limits a year, and "
-            f"{cell(rule, 'incidents_per_year')} incidents (lift-offs and sideslips) a year.")
+            f"{cell(rule, 'incidents_per_year')} incidents (lift-offs, sideslips, road departures) a year.")
     if open_row is not None and rule["policy"] != "open":
         text += (f" Without any rule: {cell(open_row, 'incidents_per_year')} incidents and "
                  f"{cell(open_row, 'cost_per_year')} {currency} a year.")
@@ -162,22 +162,27 @@ def add_summary(report, tables: dict, *, facts, design_text: str, tolerable_per_
             report.paragraph(rule_text(tables["rule"], tables["open"], currency))
         report.subheading("Does the model agree with practice?")
         practice = tables["practice"]
-        shown = [c for c in ("vehicle_class", "model_answer", "ban_from", "closure_from", "operators", "verdict")
-                 if c in practice.columns]
+        shown = [c for c in ("vehicle_class", "model_answer", "verdict", "incident_answer", "incident_verdict",
+                             "ban_from", "closure_from", "operators") if c in practice.columns]
         prac = practice[shown].rename(
             columns={"vehicle_class": "vehicle class", "model_answer": "model: lane exits reach the tolerable level at",
                      "ban_from": "operators ban this class from (10-min mean equivalent)",
                      "closure_from": "operators close the road from", "operators": "operators with a rule",
-                     "verdict": "model against practice"})
+                     "verdict": "lane exits against practice",
+                     "incident_answer": "model: the first incident reaches the tolerable level at",
+                     "incident_verdict": "incidents against practice"})
         report.table(prac, "The operators' thresholds (docs/references.md, 'Operators' practice and field data'; gust "
-                     "thresholds divided by the site's gust factor) next to the model's answer: decades of operation "
-                     "under these rules bound what a credible model may say", labels={c: c for c in prac.columns})
+                     "thresholds divided by the site's gust factor) next to the model's answers: decades of operation "
+                     "under these rules bound what a credible model may say. Bans and closures are set against "
+                     "incidents (overturning, loss of control), so the incident column is the comparison that "
+                     "matters; a lane exit (any part of the body over a marking, often by a few cm) is everyday "
+                     "driving for a wide vehicle in its lane's wander and comes far earlier", labels={c: c for c in prac.columns})
         incidents = [c for c in ("incidents_open", "incidents_rule") if c in practice.columns]
         if incidents:
             inc = practice[["vehicle_class", *incidents]].rename(columns={
                 "vehicle_class": "vehicle class", "incidents_open": "incidents per year, no rule (95 %)",
                 "incidents_rule": "incidents per year, recommended rule (95 %)"})
-            report.table(inc, "The site's expected incidents (lift-offs and sideslips) per class and year, with and "
+            report.table(inc, "The site's expected incidents (lift-offs, sideslips and road departures) per class and year, with and "
                          "without the recommended rule: compare them with the field data below",
                          labels={c: c for c in inc.columns})
         un = tables["unrestricted"]
@@ -218,11 +223,15 @@ def summary_lines(tables: dict, *, tolerable_per_mvkm: float, currency: str = "E
             lines.append(f"    {name}: {r[name]}")
     if tables["rule"] is not None:
         lines.append(rule_text(tables["rule"], tables["open"], currency))
-    lines.append("Against practice (lane exits; operators' thresholds as 10-min mean equivalents):")
+    lines.append("Against practice (operators' thresholds as 10-min mean equivalents; lane exits, then the first "
+                 "incident, which is what a ban or closure is set against):")
     for _, r in tables["practice"].iterrows():
         extra = f"; incidents/year no rule {r['incidents_open']}" if "incidents_open" in r else ""
         extra += f", with the rule {r['incidents_rule']}" if "incidents_rule" in r else ""
         ban = "no operator bans it" if r["ban_from"] == "none" else f"operators ban it from {r['ban_from']}"
         close = "none closes" if r["closure_from"] == "none" else f"close from {r['closure_from']}"
-        lines.append(f"  {r['vehicle_class']}: model {r['model_answer']}; {ban}, {close}: {r['verdict']}{extra}")
+        first = (f"; first incident {r['incident_answer']}: {r['incident_verdict']}"
+                 if isinstance(r.get("incident_answer"), str) else "")
+        lines.append(f"  {r['vehicle_class']}: {ban}, {close}; lane exits {r['model_answer']}: {r['verdict']}{first}"
+                     f"{extra}")
     return lines

@@ -87,3 +87,48 @@ def check_run_scenarios(runs, scenario: str | None, options, set_here: dict, fil
                               f"a value `crosswind run` takes: {err}", file=file) from None
         for text in implausible_inputs(checked):
             warnings.warn(f"{file}: run {run.run_id}: {text}", ImplausibleInputWarning, stacklevel=4)
+
+
+def envelope_refusals(runs, scenario: str, options=()) -> dict:
+    """The runs of a sweep that ``crosswind run`` would refuse for its operating envelope (a class at a speed
+    and local mean wind outside its drivers' stable set: :func:`crosswind_traci.coupling.run.checked_envelope`),
+    for a study to leave out and report instead of running them to a failure.
+
+    Parameters
+    ----------
+    runs : sequence of RunSpec
+        The expanded runs.
+    scenario : str
+        The base scenario file.
+    options : sequence of str
+        ``sweep.run_options``.
+
+    Returns
+    -------
+    dict of str to str
+        Run id -> the refusal's text, for the refused runs only.
+    """
+    from ..coupling.run import checked_envelope  # the run's own check, lazily: it loads the wind model
+
+    base = load_base(scenario)
+    fixed_options = parse_run_options(list(options))
+    verdicts: dict = {}
+    out = {}
+    for run in runs:
+        params = {k: v for k, v in run.parameters.items() if k != "replicate"}
+        text = run_scenario_text(base, params)
+        given = {**fixed_options, **parse_run_options(run_options(params))}
+        key = (text, tuple(sorted((o, str(v)) for o, v in given.items())))
+        if key not in verdicts:
+            overrides = {_OVERRIDES[o]: v for o, v in given.items() if o in _OVERRIDES}
+            checked, site = check_run_inputs(tomllib.loads(text), overrides, load_state=given.get("--load-state"))
+            try:
+                checked_envelope(checked, site)
+                verdicts[key] = None
+            except ConfigError as err:
+                if err.field != "operating envelope":
+                    raise
+                verdicts[key] = str(err.allowed)
+        if verdicts[key] is not None:
+            out[run.run_id] = verdicts[key]
+    return out

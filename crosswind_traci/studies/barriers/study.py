@@ -80,7 +80,7 @@ class BarrierStudy:
     file: str
     scenario: Path
     layouts: tuple
-    wind_speed_mps: tuple = (25.0,)
+    wind_speed_mps: tuple = (22.0,)
     wind_direction_deg: tuple = (0.0,)
     replicates: int = 1
     end_s: float = 480.0
