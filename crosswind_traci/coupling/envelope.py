@@ -6,9 +6,9 @@ mean wind (docs/glossary.md) it can meet there go to
 :func:`~crosswind_traci.physics.stability.check_operating_envelope`, with the run's driver population and
 aerodynamic scale:
 
-- **speed**: each vType's ``maxSpeed``, and the zone lanes' highest speed limit x the upper bound of the
-  vType's ``speedFactor`` distribution (``normc(mean, dev, lo, hi)``: ``hi``; a fixed factor with
-  ``speedDev="0"``: the factor; otherwise SUMO's default cut, :data:`SUMO_SPEED_FACTOR_CUT`), the smaller of
+- **speed**: each vType's ``maxSpeed`` (its vClass's SUMO default when it sets none), and the zone lanes'
+  highest speed limit x the practical top of the vType's ``speedFactor`` distribution
+  (:func:`speed_factor_upper_bound`: a ``normc``'s ``hi``, else the mean + 4 deviations), the smaller of
   the two;
 - **wind**: the local mean at the vType's wind height (``height`` x
   :data:`~crosswind_traci.coupling.vehicles.WIND_HEIGHT_FRACTION`), the highest over the zones (every
@@ -42,14 +42,22 @@ from ..errors import ConfigError
 from ..physics.classes import load_vehicle_class
 from ..physics.stability import check_operating_envelope
 from ..wind.field import WindField
+from ..wind.profile import GUST_WINDOW_S
 from .local_mean import MEAN_TABLE_REFRESH_S
 from .vehicles import CLASS_PARAM, WIND_HEIGHT_FRACTION
 from .windsource import FieldWind, turbulence_arguments
 from .zones import ZoneMap
 
-#: SUMO's default cut of a vType's speedFactor distribution (``normc(1, dev, 0.2, 2)``): the upper bound of a
-#: distribution given without one [-]
+#: SUMO's default cut of a vType's speedFactor distribution (``normc(1, dev, 0.2, 2)``) [-]
 SUMO_SPEED_FACTOR_CUT = 2.0
+#: standard deviations above the mean taken as a distribution's practical top without a cut of its own
+SPEED_FACTOR_SIGMAS = 4.0
+#: SUMO 1.28's defaults per vClass for a vType that does not set them (read from libsumo:
+#: vehicletype.getMaxSpeed / getSpeedDeviation of vTypes with only a vClass): maxSpeed [m/s], speedDev [-]
+SUMO_VCLASS_MAX_SPEED_MPS = {"passenger": 200 / 3.6, "delivery": 200 / 3.6, "truck": 130 / 3.6,
+                             "trailer": 130 / 3.6, "bus": 100 / 3.6, "coach": 100 / 3.6}
+SUMO_VCLASS_SPEED_DEV = {"passenger": 0.1, "delivery": 0.05, "truck": 0.05, "trailer": 0.05, "bus": 0.0,
+                         "coach": 0.05}
 #: chainage step at which the zones' local means are sampled [m]
 ZONE_STEP_M = 5.0
 
@@ -83,49 +91,56 @@ class ClassEnvelope:
                 "checked": [list(p) for p in self.checked]}
 
 
-def speed_factor_upper_bound(speed_factor: str | None, speed_dev: str | None) -> float:
-    """The largest speed factor a vType's distribution can draw [-].
+def speed_factor_upper_bound(speed_factor: str | None, speed_dev: str | None, vclass: str | None = None) -> float:
+    """The largest speed factor a vType's distribution draws in practice [-].
+
+    A ``normc(mean, dev, lo, hi)`` gives ``hi``; a factor with a deviation of 0 the factor; otherwise
+    (SUMO's default cut at :data:`SUMO_SPEED_FACTOR_CUT` is a numerical bound, not a driver) the mean plus
+    :data:`SPEED_FACTOR_SIGMAS` deviations, at most the cut: a driver is drawn above it with a probability
+    below 1e-4. The deviation a vType does not set is its vClass's SUMO default
+    (:data:`SUMO_VCLASS_SPEED_DEV`).
 
     Parameters
     ----------
     speed_factor : str or None
-        The vType's ``speedFactor`` attribute: a number or a distribution (``normc(mean, dev, lo, hi)``).
+        The vType's ``speedFactor`` attribute: a number or a distribution (``normc(mean, dev[, lo, hi])``).
     speed_dev : str or None
         Its ``speedDev`` attribute.
+    vclass : str, optional
+        Its ``vClass`` (default: passenger).
 
     Returns
     -------
     float
-        ``hi`` of a ``normc``; the number itself when the deviation is 0; else :data:`SUMO_SPEED_FACTOR_CUT`.
     """
+    default_dev = SUMO_VCLASS_SPEED_DEV.get(vclass or "passenger", SUMO_VCLASS_SPEED_DEV["passenger"])
+    mean, dev = 1.0, float(speed_dev) if speed_dev is not None else default_dev
     if speed_factor is not None:
         m = _NORMC.match(speed_factor)
         if m:
             args = [float(a) for a in m.group(1).split(",")]
             if len(args) == 4:
                 return args[3]
-            if len(args) >= 2 and args[1] == 0.0:
-                return args[0]
-            return SUMO_SPEED_FACTOR_CUT
-        try:
-            value = float(speed_factor)
-        except ValueError:
-            return SUMO_SPEED_FACTOR_CUT
-        if speed_dev is not None and float(speed_dev) == 0.0:
-            return value
-        return SUMO_SPEED_FACTOR_CUT
-    if speed_dev is not None and float(speed_dev) == 0.0:
-        return 1.0
-    return SUMO_SPEED_FACTOR_CUT
+            mean, dev = args[0], (args[1] if len(args) >= 2 else dev)
+        else:
+            try:
+                mean = float(speed_factor)
+            except ValueError:
+                return SUMO_SPEED_FACTOR_CUT
+    return min(SUMO_SPEED_FACTOR_CUT, mean + SPEED_FACTOR_SIGMAS * dev)
 
 
-def demand_vtypes(route_files) -> list[dict]:
-    """The vTypes of the demand that name a crosswind class, with what bounds their speed and their height.
+def demand_vtypes(route_files, classes: dict | None = None) -> list[dict]:
+    """The vTypes of the demand that have a crosswind class, with what bounds their speed and their height.
 
     Parameters
     ----------
     route_files : sequence of Path
         The scenario's route files.
+    classes : dict, optional
+        vType id -> crosswind class as the scenario resolved it (``Scenario.vtype_classes``: its
+        ``[vehicles]`` tables and the vClass defaults, :mod:`~crosswind_traci.coupling.vclass`); without it,
+        or for a vType it does not list, the vType's own ``crosswind.class`` parameter.
 
     Returns
     -------
@@ -136,13 +151,16 @@ def demand_vtypes(route_files) -> list[dict]:
     out = []
     for rf in route_files:
         for vt in ET.parse(rf).getroot().iter("vType"):
-            cls = next((p.get("value") for p in vt.iter("param") if p.get("key") == CLASS_PARAM), None)
-            if not cls:
+            cls = (classes or {}).get(vt.get("id")) or next(
+                (p.get("value") for p in vt.iter("param") if p.get("key") == CLASS_PARAM), None)
+            if not cls or cls == "distribution":
                 continue
             height = vt.get("height")
             out.append({"vtype": vt.get("id"), "vehicle_class": cls,
-                        "max_speed_mps": float(vt.get("maxSpeed")) if vt.get("maxSpeed") else math.inf,
-                        "speed_factor_max": speed_factor_upper_bound(vt.get("speedFactor"), vt.get("speedDev")),
+                        "max_speed_mps": float(vt.get("maxSpeed")) if vt.get("maxSpeed") else
+                        SUMO_VCLASS_MAX_SPEED_MPS.get(vt.get("vClass") or "passenger", math.inf),
+                        "speed_factor_max": speed_factor_upper_bound(vt.get("speedFactor"), vt.get("speedDev"),
+                                                                     vt.get("vClass")),
                         "height_m": float(height) if height else float(load_vehicle_class(cls).height_m)})
     return out
 
@@ -262,14 +280,17 @@ def run_envelope(scenario, site, wind, zones) -> dict[str, ClassEnvelope]:
         return {}
     lane_speed = zone_lane_speed_mps(scenario.net_file, site, zones)
     times = _run_times(wind, scenario.begin_s, scenario.end_s)
-    readings = [float(wind.anemometer_reading(t)) for t in times]
-    top_reading = max(readings) if readings and all(math.isfinite(r) for r in readings) else math.nan
+    # the reading of the U10 at each time, as if steady (the 10-minute window's lag behind a rising storm is
+    # not credited; the label reading lags by half a window of real time, which a compressed storm's clock
+    # does not have); none: NaN, no rule ever acts
+    readings = [float(wind.anemometer_reading(t + GUST_WINDOW_S / 2.0)) for t in times]
+    top_reading = max((r for r in readings if math.isfinite(r)), default=math.nan)
     limits = sorted((r.threshold_mps, r.speed_kmh / 3.6) for r in scenario.policy.speed_limits)
     closure = scenario.policy.closure
     population = scenario.drivers.population()
     out = {}
     by_class: dict[str, list[dict]] = {}
-    for vt in demand_vtypes(scenario.route_files):
+    for vt in demand_vtypes(scenario.route_files, dict(scenario.vtype_classes)):
         by_class.setdefault(vt["vehicle_class"], []).append(vt)
     for cls, vts in sorted(by_class.items()):
         top_mean = max(zone_local_mean_mps(wind, site, zones, vt["height_m"] * WIND_HEIGHT_FRACTION, times)

@@ -36,7 +36,7 @@ def _plain_xml(folder):
             part = k if side == "e" else len(order) - 2 - k
             eid = f"{'' if side == 'e' else '-'}4711#{part}"
             edges.append(f'<edge id="{eid}" from="{side}{k}" to="{side}{k + 1}" type="{typ}"/>')
-    types = [f'<type id="{t}" priority="14" numLanes="2" speed="33.33" width="3.75" oneway="true"/>' for t in TYPES]
+    types = [f'<type id="{t}" priority="14" numLanes="2" speed="27.78" width="3.75" oneway="true"/>' for t in TYPES]
     (folder / "m.nod.xml").write_text("<nodes>\n" + "\n".join(nodes) + "\n</nodes>\n")
     (folder / "m.edg.xml").write_text("<edges>\n" + "\n".join(edges) + "\n</edges>\n")
     (folder / "m.typ.xml").write_text("<types>\n" + "\n".join(types) + "\n</types>\n")
@@ -47,7 +47,9 @@ def _plain_xml(folder):
 
 
 ROUTES = """<routes>
-    <vType id="car" vClass="passenger"/>
+    <!-- the car's speed spread cut at 1.2 (SUMO's passenger default draws up to ~1.4 x the 100 km/h limit,
+         beyond the 130 km/h to which the compact car's drivers are stable: the run would be refused) -->
+    <vType id="car" vClass="passenger" speedFactor="normc(1,0.1,0.2,1.2)"/>
     <vType id="hgv" vClass="truck"/>
     <route id="east" edges="4711#0 4711#1 4711#2"/>
     <route id="west" edges="-4711#2 -4711#1 -4711#0"/>

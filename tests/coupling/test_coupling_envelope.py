@@ -31,7 +31,10 @@ def test_speed_factor_upper_bound_reads_sumo_distributions():
     assert speed_factor_upper_bound("normc(1,0.1,0.2,1.2)", None) == 1.2
     assert speed_factor_upper_bound("normc(1.1,0)", None) == 1.1
     assert speed_factor_upper_bound("1.05", "0") == 1.05
-    assert speed_factor_upper_bound("1.05", None) == 2.0       # SUMO's default cut of normc(1, dev, 0.2, 2)
+    # no cut of its own: mean + 4 deviations (SUMO's cut at 2 is a numerical bound), the vClass's deviation
+    assert speed_factor_upper_bound("1.05", None) == pytest.approx(1.45)      # passenger: dev 0.1
+    assert speed_factor_upper_bound(None, None, "truck") == pytest.approx(1.2)  # truck: dev 0.05
+    assert speed_factor_upper_bound("normc(1,0.4)", None) == 2.0               # at most SUMO's cut
     assert speed_factor_upper_bound(None, "0") == 1.0
 
 

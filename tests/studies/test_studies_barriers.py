@@ -220,7 +220,7 @@ def test_search_breaks_ties_by_the_second_event_then_by_length():
 # ------------------------------------------------------------------ one real end-to-end comparison
 @pytest.mark.sumo
 def test_full_barrier_does_not_increase_protrusions_on_common_random_numbers(tmp_path, monkeypatch):
-    study = B.parse_study({"study": {"wind_speed_mps": 25.0, "wind_direction_deg": 0.0, "end_s": 330.0},
+    study = B.parse_study({"study": {"wind_speed_mps": 22.0, "wind_direction_deg": 0.0, "end_s": 330.0},
                            "layout": [{"name": "none"},
                                       {"name": "full_length", "segment": [{"exposure": list(B.EXPOSED_KINDS)}]}]},
                           file="e2e.toml")
