@@ -138,7 +138,8 @@ def run_netconvert(name: str, out_dir: Path, nets_dir: Path = NETS_DIR, src_dir:
         raise ConfigError("--net", name, f"a network with a {name}.netccfg in {src.parent}")
     out_dir.mkdir(parents=True, exist_ok=True)
     out = (out_dir / f"{name}.net.xml").resolve()
-    cmd = [str(netconvert_binary()), "-c", cfg.name, "--output-file", str(out)]
+    # relative to the sources (netconvert runs there): the network's header records no machine's path
+    cmd = [str(netconvert_binary()), "-c", cfg.name, "--output-file", os.path.relpath(out, src.resolve())]
     proc = subprocess.run(cmd, cwd=src, env=_sumo_env(), capture_output=True, text=True)
     if proc.returncode != 0:
         raise SimulationError(f"netconvert failed for {name}:\n{proc.stderr.strip()}")

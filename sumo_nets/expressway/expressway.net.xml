@@ -11,7 +11,7 @@
     </input>
 
     <output>
-        <output-file value="/work/main/sumo_nets/expressway/expressway.net.xml"/>
+        <output-file value="expressway.net.xml"/>
     </output>
 
     <processing>

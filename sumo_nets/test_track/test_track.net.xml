@@ -10,7 +10,7 @@
     </input>
 
     <output>
-        <output-file value="/work/wt/i9-coupling/sumo_nets/test_track/test_track.net.xml"/>
+        <output-file value="test_track.net.xml"/>
     </output>
 
     <processing>
