@@ -30,7 +30,7 @@ from .columns import CP_LF, CP_LN, CP_LR, CP_M, CP_NPTS, CP_RHO, CP_RW, CP_S, CP
 from .kernel import FASTMATH, GRAVITY, _abs_angle
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def wind_push_rim_force(u, wind, cos_th, sin_th, cp, tp, aero, pts, n_ratio, mu):
     """The steady rim force that holds the wind's own aerodynamic side force and yaw moment.
 
@@ -112,7 +112,7 @@ def wind_push_rim_force(u, wind, cos_th, sin_th, cp, tp, aero, pts, n_ratio, mu)
     return (trail + cp[CP_TC]) * fyf * n_ratio / cp[CP_RW]     # (9) at wc' = 0
 
 
-@njit(cache=True, inline="always", fastmath=FASTMATH)
+@njit(cache=True, inline="always", fastmath=FASTMATH, error_model="numpy")
 def lagged_feedforward(state, target, lag, duration, decay):
     """The perception lag over one call with its input held: the new lag state and its mean over the call.
 
@@ -144,7 +144,7 @@ def lagged_feedforward(state, target, lag, duration, decay):
     return target + x0 * decay, mean
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def feedforward_pass(slots, duration, speed, wind, cos_th, sin_th, n_ratio, status, cls, cp_all, tp_all,
                      aero_all, pts_all, drv_on, mu, ff_gain, ff_lag, ff_state, low_speed_mps, resume_speed_mps,
                      ff_add):

@@ -45,7 +45,7 @@ INCIDENT_HOLD_S = 0.5
 _HOLD_EPS_S = 1e-9
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def update_holds(holds, vehicle_ltr, friction_use, dt):
     """Advance one vehicle's two hold timers by a sub-step and name the incident they complete, if any.
 

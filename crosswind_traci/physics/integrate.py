@@ -34,7 +34,7 @@ LIN_SPEED_TOL = 0.03
 LIN_VEL_TOL_MPS = 0.5
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def prepare_inputs(slots, speed, wind, angle, active, cls, cp_all, ratio_v, ratio_len, wind_out,
                    cos_out, sin_out, n_out, speed_store):
     """Checks and derived inputs of one ``Fleet.advance`` call in one compiled pass.
@@ -120,7 +120,7 @@ def prepare_inputs(slots, speed, wind, angle, active, cls, cp_all, ratio_v, rati
     return 0, 0, 0
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def advance_kernel(slots, duration, speed, wind, cos_th, sin_th, n_ratio, state, mem, outs, status,
                    f_hold, t_next, t_veh, freeze_t, holds, cls, cp_all, tp_all, aero_all, pts_all, drv_on,
                    gain, tau, period, t_trim, mu, h_max, method, nit, low_speed_mps,

@@ -65,7 +65,7 @@ _ATAN_P = (0.9999999996672377, -0.33333324718654317, 0.1999963059013775, -0.1427
            0.022496366971308815, -0.007303994930137185, 0.0011120568210380775)
 
 
-@njit(cache=True, inline="always", fastmath=FASTMATH)
+@njit(cache=True, inline="always", fastmath=FASTMATH, error_model="numpy")
 def _abs_angle(yy, xx):
     """|atan2(yy, xx)| in [0, pi] without a library call (one division and a degree-21 polynomial)."""
     ay = abs(yy)
@@ -94,7 +94,13 @@ def _abs_angle(yy, xx):
     return a
 
 
-@njit(cache=True, inline="always", fastmath=FASTMATH)
+@njit(cache=True, inline="always", fastmath=FASTMATH, error_model="numpy")
+def _atan(x):
+    """atan(x) by :func:`_abs_angle`'s polynomial (max |error| 3.4e-10 rad; exactly odd)."""
+    return math.copysign(_abs_angle(x, 1.0), x)
+
+
+@njit(cache=True, inline="always", fastmath=FASTMATH, error_model="numpy")
 def _mf_lateral(alpha, fz, tp, mu):
     """The Magic Formula's lateral force and its intermediate terms: (Fy [N], peak D [N], cornering
     stiffness K [N/rad], B, E, B alpha, the inner argument x, the sine's argument C atan(x); past the
@@ -114,12 +120,12 @@ def _mf_lateral(alpha, fz, tp, mu):
     if e > 1.0:
         e = 1.0
     ba = b * alpha
-    xx = ba - e * (ba - math.atan(ba))
-    cat = c * math.atan(xx)
+    xx = ba - e * (ba - _atan(ba))
+    cat = c * _atan(xx)
     return d * math.sin(cat), d, k, b, e, ba, xx, cat
 
 
-@njit(cache=True, inline="always", fastmath=FASTMATH)
+@njit(cache=True, inline="always", fastmath=FASTMATH, error_model="numpy")
 def _mf(alpha, fz, tp, mu):
     """Magic Formula lateral force Fy [N] (positive for positive slip), pneumatic trail t [m], peak force
     D [N], cornering stiffness K [N/rad] and the local slope dFy/dalpha [N/rad].
@@ -136,12 +142,12 @@ def _mf(alpha, fz, tp, mu):
     bt = tp[TP_BZ1] + tp[TP_BZ2] * dfz
     dt = fz * tp[TP_R0] / fz0 * (tp[TP_DZ1] + tp[TP_DZ2] * dfz)
     bta = bt * alpha
-    trail = (dt * math.cos(tp[TP_CZ1] * math.atan(bta - tp[TP_EZ1] * (bta - math.atan(bta))))
+    trail = (dt * math.cos(tp[TP_CZ1] * _atan(bta - tp[TP_EZ1] * (bta - _atan(bta))))
              * math.cos(alpha))
     return fy, trail, d, k, slope
 
 
-@njit(cache=True, inline="always", fastmath=FASTMATH)
+@njit(cache=True, inline="always", fastmath=FASTMATH, error_model="numpy")
 def _mf_force(alpha, fz, tp, mu):
     """The lateral force Fy [N], peak force D [N], cornering stiffness K [N/rad] and whether the slip is
     past the force's peak (the rear wheels need neither trail nor slope)."""
@@ -151,7 +157,7 @@ def _mf_force(alpha, fz, tp, mu):
     return fy, d, k, abs(cat) > 0.5 * math.pi
 
 
-@njit(cache=True, inline="always", fastmath=FASTMATH)
+@njit(cache=True, inline="always", fastmath=FASTMATH, error_model="numpy")
 def _side_loads(dff, dfr, fz_f, fz_r):
     """The axles' wheel-load differences FzL - FzR [N] with no wheel load below 0: an axle's demand beyond
     +-Fz_axle (that side's wheels lifted) goes to the other axle (a torsionally stiff frame: the total load
@@ -180,7 +186,7 @@ def _side_loads(dff, dfr, fz_f, fz_r):
     return dff, dfr
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def rhs(s, ds, out, mem, nit, u, f_drv, n_ratio, driver_on, wind, cos_th, sin_th, cp, tp, aero, pts,
         mu):
     """Time derivatives of one vehicle's state: lateral, yaw, roll and steering-column motion.
@@ -326,10 +332,10 @@ def rhs(s, ds, out, mem, nit, u, f_drv, n_ratio, driver_on, wind, cos_th, sin_th
         vxl = 0.1
     if vxr < 0.1:
         vxr = 0.1
-    slip_f_l = math.atan((v + lf * r) / vxl)
-    slip_f_r = math.atan((v + lf * r) / vxr)
-    alpha_r_l = -math.atan((v - lr * r) / vxl)
-    alpha_r_r = -math.atan((v - lr * r) / vxr)
+    slip_f_l = _atan((v + lf * r) / vxl)
+    slip_f_r = _atan((v + lf * r) / vxr)
+    alpha_r_l = -_atan((v - lr * r) / vxl)
+    alpha_r_r = -_atan((v - lr * r) / vxr)
     fyfl = 0.0
     fyfr = 0.0
     kfl = 0.0
@@ -439,7 +445,7 @@ def rhs(s, ds, out, mem, nit, u, f_drv, n_ratio, driver_on, wind, cos_th, sin_th
     out[O_KSAT] = kfs * tavg / (1.0 + kfs * tavg / kst)    # -dSAT/d(dc)
 
 
-@njit(cache=True, inline="always", fastmath=FASTMATH)
+@njit(cache=True, inline="always", fastmath=FASTMATH, error_model="numpy")
 def preview_deviation(s, u, tau):
     """The driver's predicted course deviation at the preview time (Yoshimoto's model).
 
@@ -479,7 +485,7 @@ def preview_deviation(s, u, tau):
     return -(s[Y] + u * i_s + s[V] * i_c)
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def quasi_static(s, out, u, wind, cth, sth, cp, tp, aero, mu):
     """Quasi-static overturning and sideslip margins of the low-speed regime (no driver, no lateral dynamics).
 
@@ -541,7 +547,7 @@ def quasi_static(s, out, u, wind, cth, sth, cp, tp, aero, mu):
     out[O_DT] = s[DC]
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def rhs_single(s, f_drv, u, n_ratio, driver_on, wind, cos_th, sin_th, cp, tp, aero, pts, mu, nit, mem):
     """Derivatives of one vehicle in new arrays (for linearisation and trim): :func:`rhs` with fresh outputs.
 

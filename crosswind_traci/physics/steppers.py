@@ -35,19 +35,35 @@ NL = 9
 NPHI = 4
 
 
-@njit(cache=True, inline="always", fastmath=True)
+@njit(cache=True, inline="always", fastmath=True, error_model="numpy")
 def _mm(a, b, c):
-    """c = a @ b for NL x NL matrices (fixed trip counts: unrolled and vectorised; no allocation)."""
+    """c = a @ b for NL x NL matrices (no allocation; each row of c summed in registers over k in order,
+    written once: c may not alias a or b)."""
     for i in range(NL):
-        for j in range(NL):
-            c[i, j] = 0.0
+        c0 = c1 = c2 = c3 = c4 = c5 = c6 = c7 = c8 = 0.0
         for k in range(NL):
             aik = a[i, k]
-            for j in range(NL):
-                c[i, j] += aik * b[k, j]
+            c0 += aik * b[k, 0]
+            c1 += aik * b[k, 1]
+            c2 += aik * b[k, 2]
+            c3 += aik * b[k, 3]
+            c4 += aik * b[k, 4]
+            c5 += aik * b[k, 5]
+            c6 += aik * b[k, 6]
+            c7 += aik * b[k, 7]
+            c8 += aik * b[k, 8]
+        c[i, 0] = c0
+        c[i, 1] = c1
+        c[i, 2] = c2
+        c[i, 3] = c3
+        c[i, 4] = c4
+        c[i, 5] = c5
+        c[i, 6] = c6
+        c[i, 7] = c7
+        c[i, 8] = c8
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, fastmath=True, error_model="numpy")
 def phi_matrices_full(lin, h):
     """The matrix functions h phi1(h L) and h phi2(h L) of the exponential step.
 
@@ -161,7 +177,7 @@ def phi_matrices_full(lin, h):
     return p1, p2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def linearise_kernel(s, lin, mem, u, f_drv, n_ratio, drv, wind, cth, sth, cp, tp, aero, pts, mu):
     """Jacobian of the right-hand side over the states Y .. Z by central differences, into ``lin``.
 
@@ -210,7 +226,7 @@ def linearise_kernel(s, lin, mem, u, f_drv, n_ratio, drv, wind, cth, sth, cp, tp
             lin[i, j] = (dp[i] - dm[i]) / (2.0 * step)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _phi_slot(phi_h, phi, nxt, lin, h):
     """Index of the cached (h phi1, h phi2) pair for step ``h`` (computed into the next slot if absent)."""
     for q in range(NPHI):
@@ -225,7 +241,7 @@ def _phi_slot(phi_h, phi, nxt, lin, h):
     return q
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _expo_step(s, h, k1, k2, sa, out, mem, nit, u, f_drv, n_ratio, drv, wind, cth, sth, cp, tp, aero,
                pts, mu, lin_all, phi_all, i, q, g):
     """One second-order exponential Runge-Kutta step (ETD2RK, Cox & Matthews 2002, Eqs. 20-22) of
@@ -260,7 +276,7 @@ def _expo_step(s, h, k1, k2, sa, out, mem, nit, u, f_drv, n_ratio, drv, wind, ct
     rhs(s, k1, out, mem, nit, u, f_drv, n_ratio, drv, wind, cth, sth, cp, tp, aero, pts, mu)
 
 
-@njit(cache=True, fastmath=FASTMATH)
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def _rk4_step(s, h, k1, k2, sa, out, mem, nit, u, f_drv, n_ratio, drv, wind, cth, sth, cp, tp, aero,
               pts, mu):
     """Classical RK4 of the same right-hand side (reference solutions at fine steps)."""
