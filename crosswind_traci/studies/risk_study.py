@@ -310,7 +310,7 @@ def _without_refused_runs(spec, scenario, sweep_dir, say):
     """The spec without the runs ``crosswind run`` would refuse for its operating envelope; those are listed
     in ``refused_runs.csv`` (parameters and the refusal) and said, never run to a failure or taken as 0."""
     refused = envelope_refusals(spec.runs, scenario)
-    rows = [{**{k: v for k, v in r.parameters.items()}, "run_id": r.run_id, "reason": refused[r.run_id]}
+    rows = [{**r.parameters, "run_id": r.run_id, "reason": refused[r.run_id]}
             for r in spec.runs if r.run_id in refused]
     Path(sweep_dir).mkdir(parents=True, exist_ok=True)
     path = Path(sweep_dir) / REFUSED_RUNS_FILE

@@ -38,6 +38,24 @@ def _parameter_of(err: ConfigError, parameters: dict) -> str | None:
     return None
 
 
+def _distinct_runs(runs, scenario: str, options):
+    """Each distinct run scenario of a sweep once: (its runs' ids, parameters, scenario text, the options it
+    is run with, the ``check_run_inputs`` overrides they set)."""
+    base = load_base(scenario)
+    fixed_options = parse_run_options(list(options))
+    groups: dict = {}
+    for run in runs:
+        params = {k: v for k, v in run.parameters.items() if k != "replicate"}  # the replicate is only a seed
+        text = run_scenario_text(base, params)
+        key = (text, tuple([*run_options(params), *options]))
+        if key not in groups:
+            given = {**fixed_options, **parse_run_options(run_options(params))}
+            overrides = {_OVERRIDES[o]: v for o, v in given.items() if o in _OVERRIDES}
+            groups[key] = ([], params, text, given, overrides)
+        groups[key][0].append(run.run_id)
+    return list(groups.values())
+
+
 def check_run_scenarios(runs, scenario: str | None, options, set_here: dict, file: str) -> None:
     """Check every distinct run scenario of a sweep as ``crosswind run`` does before SUMO starts.
 
@@ -62,18 +80,7 @@ def check_run_scenarios(runs, scenario: str | None, options, set_here: dict, fil
     """
     if scenario is None:
         return
-    base = load_base(scenario)
-    fixed_options = parse_run_options(list(options))
-    seen = set()
-    for run in runs:
-        params = {k: v for k, v in run.parameters.items() if k != "replicate"}  # the replicate is only a seed
-        text = run_scenario_text(base, params)
-        argv = [*run_options(params), *options]
-        if (text, tuple(argv)) in seen:
-            continue
-        seen.add((text, tuple(argv)))
-        given = {**fixed_options, **parse_run_options(run_options(params))}
-        overrides = {_OVERRIDES[o]: v for o, v in given.items() if o in _OVERRIDES}
+    for ids, params, text, given, overrides in _distinct_runs(runs, scenario, options):
         try:
             checked, _ = check_run_inputs(tomllib.loads(text), overrides, load_state=given.get("--load-state"))
         except ConfigError as err:
@@ -86,7 +93,7 @@ def check_run_scenarios(runs, scenario: str | None, options, set_here: dict, fil
             raise ConfigError(f"{set_here.get(name, 'grid')}.{name}", params[name],
                               f"a value `crosswind run` takes: {err}", file=file) from None
         for text in implausible_inputs(checked):
-            warnings.warn(f"{file}: run {run.run_id}: {text}", ImplausibleInputWarning, stacklevel=4)
+            warnings.warn(f"{file}: run {ids[0]}: {text}", ImplausibleInputWarning, stacklevel=4)
 
 
 def envelope_refusals(runs, scenario: str, options=()) -> dict:
@@ -110,25 +117,13 @@ def envelope_refusals(runs, scenario: str, options=()) -> dict:
     """
     from ..coupling.run import checked_envelope  # the run's own check, lazily: it loads the wind model
 
-    base = load_base(scenario)
-    fixed_options = parse_run_options(list(options))
-    verdicts: dict = {}
     out = {}
-    for run in runs:
-        params = {k: v for k, v in run.parameters.items() if k != "replicate"}
-        text = run_scenario_text(base, params)
-        given = {**fixed_options, **parse_run_options(run_options(params))}
-        key = (text, tuple(sorted((o, str(v)) for o, v in given.items())))
-        if key not in verdicts:
-            overrides = {_OVERRIDES[o]: v for o, v in given.items() if o in _OVERRIDES}
-            checked, site = check_run_inputs(tomllib.loads(text), overrides, load_state=given.get("--load-state"))
-            try:
-                checked_envelope(checked, site)
-                verdicts[key] = None
-            except ConfigError as err:
-                if err.field != "operating envelope":
-                    raise
-                verdicts[key] = str(err.allowed)
-        if verdicts[key] is not None:
-            out[run.run_id] = verdicts[key]
+    for ids, _, text, given, overrides in _distinct_runs(runs, scenario, options):
+        checked, site = check_run_inputs(tomllib.loads(text), overrides, load_state=given.get("--load-state"))
+        try:
+            checked_envelope(checked, site)
+        except ConfigError as err:
+            if err.field != "operating envelope":
+                raise
+            out.update(dict.fromkeys(ids, str(err.allowed)))
     return out

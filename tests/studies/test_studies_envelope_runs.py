@@ -29,11 +29,11 @@ def test_open_road_runs_outside_the_envelope_are_left_out_and_listed(tmp_path):
 
 
 def test_first_incident_is_the_earliest_of_the_incident_types():
-    worst = pd.DataFrame([
-        {"vehicle_class": "van", "event_type": "lift_off", "status_central": "not_reached", "reading_central_mps": float("nan"), "answer": "not reached"},
-        {"vehicle_class": "van", "event_type": "sideslip", "status_central": "bracketed", "reading_central_mps": 19.0, "answer": "19 m/s"},
-        {"vehicle_class": "van", "event_type": "road_departure", "status_central": "bracketed", "reading_central_mps": 21.0, "answer": "21 m/s"},
-        {"vehicle_class": "van", "event_type": "protrusion", "status_central": "not_bracketed", "reading_central_mps": float("nan"), "answer": "below 5"},
-    ])
+    nan = float("nan")
+    worst = pd.DataFrame(
+        [("van", "lift_off", "not_reached", nan, "not reached"), ("van", "sideslip", "bracketed", 19.0, "19 m/s"),
+         ("van", "road_departure", "bracketed", 21.0, "21 m/s"),
+         ("van", "protrusion", "not_bracketed", nan, "below 5")],
+        columns=["vehicle_class", "event_type", "status_central", "reading_central_mps", "answer"])
     assert first_incident(worst, "van")["event_type"] == "sideslip"
     assert first_incident(worst, "car") is None
