@@ -12,7 +12,8 @@ with k the driver's ``feedforward_gain``, tau_p its ``perception_lag_s`` and F_w
 (:func:`wind_push_rim_force`) the rim force that, held, balances the wind's side force and yaw moment.
 F_w depends on the wind and the speed only (not on the vehicle's motion), so the feed-forward is an
 exogenous input of the driver-vehicle loop: it does not change the loop's gain margins
-(``stability.py``). The step loop adds f_ff to the held preview force.
+(``stability.py``). The step loop (``integrate.advance_kernel``) advances the lag over each call with
+:func:`lagged_feedforward` and adds f_ff's mean over the call to the held preview force.
 
 References
 ----------
@@ -142,66 +143,3 @@ def lagged_feedforward(state, target, lag, duration, decay):
     x0 = state - target
     mean = target + x0 * (lag / duration * (1.0 - decay) if duration > 0.0 else 1.0)
     return target + x0 * decay, mean
-
-
-@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def feedforward_pass(slots, duration, speed, wind, cos_th, sin_th, n_ratio, status, cls, cp_all, tp_all,
-                     aero_all, pts_all, drv_on, mu, ff_gain, ff_lag, ff_state, low_speed_mps, resume_speed_mps,
-                     ff_add):
-    """The perception feed-forward of every vehicle over one ``Fleet.advance`` call, before the step loop.
-
-    For each vehicle with a driver and k > 0 that the step loop will run in the "full" regime (the same
-    regime switch as ``integrate.advance_kernel``), the lag state is advanced exactly over the call with
-    its input k F_w held (:func:`wind_push_rim_force`, :func:`lagged_feedforward`), and its mean over the
-    call is the rim force the step loop adds to the held preview force. A separate pass keeps the step
-    loop's compiled code small (measured: 15 % of the step's cost when inlined there).
-
-    Parameters
-    ----------
-    slots : ndarray of int64 (n,)
-        The fleet's slots.
-    duration : float
-        The call's length [s].
-    speed : ndarray (n,)
-        Speeds [m/s].
-    wind : ndarray (n, P)
-        Wind speeds at the sample points [m/s].
-    cos_th, sin_th : ndarray (n,)
-        Cosine and sine of the relative wind angles.
-    n_ratio : ndarray (n,)
-        Inverse overall steering ratios [-].
-    status : ndarray of int8
-        Regime per slot (``columns.py`` codes; read only).
-    cls : ndarray of int64
-        Class code per slot.
-    cp_all, tp_all, aero_all, pts_all : ndarray
-        The classes' parameter, tire, aerodynamic and sample-point rows.
-    drv_on : ndarray of int8
-        1 where the slot has a driver.
-    mu : ndarray
-        Road friction scale per slot [-].
-    ff_gain, ff_lag, ff_state : ndarray
-        Per slot: the gain k [-], the perception lag [s] and the lag state [N] (updated).
-    low_speed_mps, resume_speed_mps : float
-        The low-speed regime's thresholds [m/s] (as ``advance_kernel``).
-    ff_add : ndarray (n,)
-        Receives the held feed-forward rim force of each row over the call [N] (0 without).
-    """
-    last_lag = -1.0
-    dec = 1.0
-    for ii in range(slots.shape[0]):
-        i = slots[ii]
-        ff_add[ii] = 0.0
-        st = status[i]
-        u = speed[ii]
-        full = (st == 0 and u >= low_speed_mps) or (st == 1 and u >= resume_speed_mps)
-        if not full or drv_on[i] == 0 or ff_gain[i] <= 0.0:
-            continue
-        c = cls[i]
-        fw = ff_gain[i] * wind_push_rim_force(u, wind[ii], cos_th[ii], sin_th[ii], cp_all[c], tp_all[c],
-                                              aero_all[c], pts_all[c], n_ratio[ii], mu[i])
-        lag = ff_lag[i]
-        if lag != last_lag:      # one exponential per distinct lag (the shipped drivers share 0.4 s)
-            dec = math.exp(-duration / lag)
-            last_lag = lag
-        ff_state[i], ff_add[ii] = lagged_feedforward(ff_state[i], fw, lag, duration, dec)

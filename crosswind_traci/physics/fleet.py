@@ -25,9 +25,8 @@ from . import columns as C
 from .classes import VehicleClass, load_vehicle_class, vehicle_classes
 from .columns import AERO_GRID_POINTS, MAX_POINTS, MAX_RATIO_POINTS, class_parameter_rows
 from .driver import drivers_for
-from .feedforward import feedforward_pass
 from .fleet_readout import FleetReadout
-from .integrate import NL, NPHI, advance_kernel, prepare_inputs
+from .integrate import NL, NPHI, advance_call
 from .stability import check_driver
 from .trim import trim_kernel
 
@@ -53,6 +52,9 @@ _PER_SLOT_ARRAYS = ("state", "mem", "outs", "status", "f_hold", "t_next", "time_
                     "ff_state", "speed_mps", "active", "lin", "lin_ref", "phi", "phi_h", "phi_next")
 #: integrator names -> kernel method codes (see Fleet)
 INTEGRATORS = {"etd2": 0, "rk4": 1}
+#: the regime thresholds in m/s (as the compiled step takes them)
+_LOW_SPEED_MPS = LOW_SPEED_KMH / 3.6
+_RESUME_SPEED_MPS = RESUME_SPEED_KMH / 3.6
 
 
 class Fleet(FleetReadout):
@@ -132,10 +134,12 @@ class Fleet(FleetReadout):
         self.speed_mps = np.zeros(cap)
         self.active = np.zeros(cap, bool)
         # per-vehicle cache of the exponential step: Jacobian, the speed it was taken at (NaN: none),
-        # phi matrices for up to NPHI step lengths (NaN: empty slot) and the next slot to overwrite
+        # phi matrices for up to NPHI step lengths (NaN: empty slot) and the next slot to overwrite; phi is
+        # stored cache slot first, (NPHI, slots, 2, NL, NL), so that the matrices a step reads (mostly
+        # cache slot 0) lie one after the other across the vehicles
         self.lin = np.zeros((cap, NL, NL))
         self.lin_ref = np.full((cap, 2), np.nan)
-        self.phi = np.zeros((cap, NPHI, 2, NL, NL))
+        self.phi = np.zeros((NPHI, cap, 2, NL, NL))
         self.phi_h = np.full((cap, NPHI), np.nan)
         self.phi_next = np.zeros(cap, np.int64)
 
@@ -146,7 +150,10 @@ class Fleet(FleetReadout):
         n_old = self.capacity
         self._allocate(max(need, 2 * n_old))
         for k, arr in old.items():
-            getattr(self, k)[:n_old] = arr
+            if k == "phi":
+                self.phi[:, :n_old] = arr
+            else:
+                getattr(self, k)[:n_old] = arr
 
     def _class_id(self, name: str) -> int:
         if name not in self._class_index:
@@ -438,28 +445,23 @@ class Fleet(FleetReadout):
         if ang.shape != (n,):
             ang = _as_array("wind_angle_rad", wind_angle_rad, n)
         buf = self._buffers(n)
-        code, row, point = prepare_inputs(slots, speed, wind, ang, self.active, self.cls, self._cp,
-                                          self._ratio, self._ratio_len, buf[0], buf[1],
-                                          buf[2], buf[3], self.speed_mps)
+        code, row, point = advance_call(slots, dur, speed, wind, ang, self.active, self.cls, self._cp, self._tp,
+                                        self._aero, self._pts, self._ratio, self._ratio_len, buf[0], buf[1],
+                                        buf[2], buf[3], self.speed_mps, self.state, self.mem, self.outs,
+                                        self.status, self.f_hold, self.t_next, self.time_s, self.freeze_time_s,
+                                        self.holds, self.driver_on, self.gain, self.tau, self.period,
+                                        self.t_trim, self.mu, self.ff_gain, self.ff_lag, self.ff_state,
+                                        self.lin, self.lin_ref, self.phi, self.phi_h, self.phi_next,
+                                        self.substep_s, INTEGRATORS[self.integrator], ITERATIONS,
+                                        _LOW_SPEED_MPS, _RESUME_SPEED_MPS)
         if code:
             self._raise_input_error(code, row, point, slots, speed, wind, ang)
-        feedforward_pass(slots, dur, speed, buf[0], buf[1], buf[2], buf[3], self.status, self.cls, self._cp,
-                         self._tp, self._aero, self._pts, self.driver_on, self.mu, self.ff_gain, self.ff_lag,
-                         self.ff_state, LOW_SPEED_KMH / 3.6, RESUME_SPEED_KMH / 3.6, buf[4])
-        advance_kernel(slots, dur, speed, buf[0], buf[1], buf[2], buf[3], self.state, self.mem, self.outs,
-                       self.status, self.f_hold, self.t_next, self.time_s, self.freeze_time_s, self.holds,
-                       self.cls, self._cp, self._tp, self._aero, self._pts, self.driver_on, self.gain, self.tau,
-                       self.period, self.t_trim, self.mu, self.substep_s,
-                       INTEGRATORS[self.integrator], ITERATIONS, LOW_SPEED_KMH / 3.6,
-                       RESUME_SPEED_KMH / 3.6, self.lin, self.lin_ref, self.phi, self.phi_h,
-                       self.phi_next, buf[4])
 
     def _buffers(self, n):
-        """Reused per-call work arrays (wind with unused points zeroed, cos, sin, n ratio, feed-forward) for
-        n rows."""
+        """Reused per-call work arrays (wind with unused points zeroed, cos, sin, n ratio) for n rows."""
         b = self.__dict__.get("_buf")
         if b is None or b[0].shape[0] != n:
-            b = (np.empty((n, self.sample_points)), np.empty(n), np.empty(n), np.empty(n), np.empty(n))
+            b = (np.empty((n, self.sample_points)), np.empty(n), np.empty(n), np.empty(n))
             self.__dict__["_buf"] = b
         return b
 

@@ -7,7 +7,9 @@ velocity by more than ``LIN_VEL_TOL_MPS``.
 - :func:`prepare_inputs` checks and derives the inputs of one ``Fleet.advance`` call;
 - :func:`advance_kernel` loops over the vehicles: regime switches, the driver's held force sampled
   exactly at its instants (the step is split there), sub-steps, running peaks, lift-off and sideslip.
-  Wind is held over each call.
+  Wind is held over each call;
+- :func:`advance_call` runs the two as the one compiled entry point of ``Fleet.advance`` (one dispatch
+  per call: it dominates small fleets' cost).
 
 References
 ----------
@@ -20,8 +22,9 @@ import math
 import numpy as np
 from numba import njit
 
-from .columns import (CP_NPTS, FULL, LIFTED, LOW_SPEED, NOUT, NS, O_AY, O_LTR, O_PKF, O_PKL, O_PKR, O_PKV,
-                      O_PKY, O_SLIDE, O_VLTR, P, PHI, R, SIDESLIP, V, WC, X, Y, Z)
+from .columns import (CP_IST, CP_NPTS, CP_RW, FULL, LIFTED, LOW_SPEED, NOUT, NS, O_AY, O_LTR, O_PKF, O_PKL,
+                      O_PKR, O_PKV, O_PKY, O_SLIDE, O_VLTR, P, PHI, R, SIDESLIP, V, WC, X, Y, Z)
+from .feedforward import lagged_feedforward, wind_push_rim_force
 from .incidents import update_holds
 from .kernel import FASTMATH, preview_deviation, quasi_static, rhs
 from .steppers import NL, NPHI, _expo_step, _phi_slot, _rk4_step, linearise_kernel
@@ -103,17 +106,18 @@ def prepare_inputs(slots, speed, wind, angle, active, cls, cp_all, ratio_v, rati
         cos_out[ii] = math.cos(a)
         sin_out[ii] = math.sin(a)
         m = ratio_len[c]
-        sp = ratio_v[c, 0]
-        rv = ratio_v[c, 1]
-        if u <= sp[0]:
-            r = rv[0]
-        elif u >= sp[m - 1]:
-            r = rv[m - 1]
+        # ratio_v[c, 0] speeds, ratio_v[c, 1] ratios (indexed in place: a row view per vehicle would cost
+        # reference counting)
+        if u <= ratio_v[c, 0, 0]:
+            r = ratio_v[c, 1, 0]
+        elif u >= ratio_v[c, 0, m - 1]:
+            r = ratio_v[c, 1, m - 1]
         else:
             j = 0
-            while u > sp[j + 1]:
+            while u > ratio_v[c, 0, j + 1]:
                 j += 1
-            r = rv[j] + (u - sp[j]) * (rv[j + 1] - rv[j]) / (sp[j + 1] - sp[j])
+            r = ratio_v[c, 1, j] + ((u - ratio_v[c, 0, j]) * (ratio_v[c, 1, j + 1] - ratio_v[c, 1, j])
+                                    / (ratio_v[c, 0, j + 1] - ratio_v[c, 0, j]))
         n_out[ii] = 1.0 / r
     for ii in range(slots.shape[0]):     # only once every input is valid
         speed_store[slots[ii]] = speed[ii]
@@ -124,14 +128,15 @@ def prepare_inputs(slots, speed, wind, angle, active, cls, cp_all, ratio_v, rati
 def advance_kernel(slots, duration, speed, wind, cos_th, sin_th, n_ratio, state, mem, outs, status,
                    f_hold, t_next, t_veh, freeze_t, holds, cls, cp_all, tp_all, aero_all, pts_all, drv_on,
                    gain, tau, period, t_trim, mu, h_max, method, nit, low_speed_mps,
-                   resume_speed_mps, lin_all, lin_ref, phi_all, phi_h_all, phi_next, ff_add):
+                   resume_speed_mps, lin_all, lin_ref, phi_all, phi_h_all, phi_next, ff_gain, ff_lag,
+                   ff_state):
     """Advance the vehicles ``slots`` by ``duration`` (scalar loop over vehicles, sub-steps inside).
 
     Driver samples fall exactly on their instants (the step is split there); the held force is
     f = g (eps + z / T_i) with eps the preview deviation (Eqs. 6-8 with the trim integral), plus the
-    perception feed-forward's lagged counter-push (``feedforward.feedforward_pass``, run before: its
-    input is held over the call, so the lag is integrated exactly and its mean over the call is held in
-    every evaluation). Incidents
+    perception feed-forward's lagged counter-push (``feedforward.wind_push_rim_force`` through
+    ``feedforward.lagged_feedforward``: its input is held over the call, so the lag is integrated exactly
+    and its mean over the call is held in every evaluation). Incidents
     (docs/glossary.md, Events; ``incidents.py``): the vehicle's load transfer ratio >= 1 or an axle at its
     friction limit, each held for ``incidents.INCIDENT_HOLD_S`` at consecutive sub-step ends, makes the
     vehicle "lifted" or "sideslip" and freezes it there; shorter excursions are simulated through. The
@@ -184,16 +189,18 @@ def advance_kernel(slots, duration, speed, wind, cos_th, sin_th, n_ratio, state,
         Below the first the low-speed regime applies; back to "full" at or above the second [m/s].
     lin_all, lin_ref, phi_all, phi_h_all, phi_next : ndarray
         Per slot, the exponential step's cache: Jacobian, the speed and the lateral velocity it was taken at
-        [m/s] (NaN: none), phi matrices for up to NPHI step lengths, their step lengths [s] (NaN: empty),
+        [m/s] (NaN: none), phi matrices for up to NPHI step lengths (NPHI, slots, 2, NL, NL), their step
+        lengths [s] (NaN: empty),
         next slot to overwrite.
-    ff_add : ndarray (n,)
-        Per row: the perception feed-forward's rim force held over the call [N]
-        (``feedforward.feedforward_pass``).
+    ff_gain, ff_lag, ff_state : ndarray
+        Per slot: the feed-forward's gain k [-], perception lag [s] and lag state [N] (updated).
 
     References
     ----------
     Maruyama & Yamazaki (2006), Eqs. (6)-(8).
     """
+    last_lag = -1.0
+    dec = 1.0
     k1 = np.empty(NS)
     k2 = np.empty(NS)
     sa = np.empty(NS)
@@ -211,6 +218,8 @@ def advance_kernel(slots, duration, speed, wind, cos_th, sin_th, n_ratio, state,
         aero = aero_all[c]
         pts = pts_all[c]
         s = state[i]
+        mem_i = mem[i]      # the row views are made once per vehicle (each costs reference counting)
+        hold_i = holds[i]
         u = speed[ii]
         w = wind[ii]
         cth = cos_th[ii]
@@ -243,7 +252,7 @@ def advance_kernel(slots, duration, speed, wind, cos_th, sin_th, n_ratio, state,
             outs[i, O_PKV] = o[O_VLTR]
             outs[i, O_PKF] = o[O_SLIDE]
             t_veh[i] += duration
-            event = update_holds(holds[i], o[O_VLTR], o[O_SLIDE], duration)
+            event = update_holds(hold_i, o[O_VLTR], o[O_SLIDE], duration)
             if event != FULL:
                 status[i] = event
                 freeze_t[i] = t_veh[i]
@@ -252,17 +261,25 @@ def advance_kernel(slots, duration, speed, wind, cos_th, sin_th, n_ratio, state,
         f = f_hold[i]
         ti = t_trim[i]
         g = gain[i]
-        f_add = ff_add[ii]   # the feed-forward's mean over the call, added to the held preview force
+        f_add = 0.0          # the perception feed-forward's mean over the call, added to the held force
+        if drv and ff_gain[i] > 0.0:
+            fw = ff_gain[i] * wind_push_rim_force(u, w, cth, sth, cp, tp, aero, pts, nr, mu[i])
+            lag = ff_lag[i]
+            if lag != last_lag:      # one exponential per distinct lag (the shipped drivers share 0.4 s)
+                dec = math.exp(-duration / lag)
+                last_lag = lag
+            ff_state[i], f_add = lagged_feedforward(ff_state[i], fw, lag, duration, dec)
+        rim_per_inertia = cp[CP_RW] / (nr * cp[CP_IST])   # d(WC')/d(rim force), Eq. (9)
         if method == 0:
-            ref = lin_ref[i]
-            if not (abs(u - ref[0]) <= LIN_SPEED_TOL * ref[0] and abs(s[V] - ref[1]) <= LIN_VEL_TOL_MPS):
-                linearise_kernel(s, lin_all[i], mem[i], u, f + f_add, nr, drv, w, cth, sth, cp, tp, aero,
+            u_ref = lin_ref[i, 0]
+            if not (abs(u - u_ref) <= LIN_SPEED_TOL * u_ref and abs(s[V] - lin_ref[i, 1]) <= LIN_VEL_TOL_MPS):
+                linearise_kernel(s, lin_all[i], mem_i, u, f + f_add, nr, drv, w, cth, sth, cp, tp, aero,
                                  pts, mu[i])
-                ref[0] = u
-                ref[1] = s[V]
+                lin_ref[i, 0] = u
+                lin_ref[i, 1] = s[V]
                 for q in range(NPHI):
                     phi_h_all[i, q] = np.nan
-        rhs(s, k1, o, mem[i], nit, u, f + f_add, nr, drv, w, cth, sth, cp, tp, aero, pts, mu[i])
+        rhs(s, k1, o, mem_i, nit, u, f + f_add, nr, drv, w, cth, sth, cp, tp, aero, pts, mu[i])
         pk_y = abs(s[Y])
         pk_r = abs(s[R])
         pk_l = o[O_LTR]
@@ -272,10 +289,13 @@ def advance_kernel(slots, duration, speed, wind, cos_th, sin_th, n_ratio, state,
         while remaining > 1e-12:
             if drv and t_next[i] <= 1e-12:
                 eps = preview_deviation(s, u, tau[i])
-                f = g * (eps + (s[Z] / ti if ti > 0.0 else 0.0))   # (8) with the trim integral
+                f_new = g * (eps + (s[Z] / ti if ti > 0.0 else 0.0))   # (8) with the trim integral
+                # the held force enters only the column's equation (9), linearly: F(s) is updated there
+                # rather than evaluated again (the outputs do not depend on it)
+                k1[WC] += (f_new - f) * rim_per_inertia
+                f = f_new
                 f_hold[i] = f
                 t_next[i] += period[i]
-                rhs(s, k1, o, mem[i], nit, u, f + f_add, nr, drv, w, cth, sth, cp, tp, aero, pts, mu[i])
             h_here = h_nom
             hh = h_here if h_here < remaining else remaining
             # do not leave a sliver: split the remainder evenly when it is just above h_nom
@@ -284,11 +304,11 @@ def advance_kernel(slots, duration, speed, wind, cos_th, sin_th, n_ratio, state,
             if drv and t_next[i] < hh:
                 hh = t_next[i]
             if method == 0:
-                q = _phi_slot(phi_h_all[i], phi_all[i], phi_next[i:i + 1], lin_all[i], hh)
-                _expo_step(s, hh, k1, k2, sa, o, mem[i], nit, u, f + f_add, nr, drv, w, cth, sth, cp, tp,
+                q = _phi_slot(phi_h_all, phi_all, phi_next, lin_all, i, hh)
+                _expo_step(s, hh, k1, k2, sa, o, mem_i, nit, u, f + f_add, nr, drv, w, cth, sth, cp, tp,
                            aero, pts, mu[i], lin_all, phi_all, i, q, gbuf)
             else:
-                _rk4_step(s, hh, k1, k2, sa, o, mem[i], nit, u, f + f_add, nr, drv, w, cth, sth, cp, tp,
+                _rk4_step(s, hh, k1, k2, sa, o, mem_i, nit, u, f + f_add, nr, drv, w, cth, sth, cp, tp,
                           aero, pts, mu[i])
             remaining -= hh
             t_veh[i] += hh
@@ -299,7 +319,7 @@ def advance_kernel(slots, duration, speed, wind, cos_th, sin_th, n_ratio, state,
             pk_f = max(pk_f, o[O_SLIDE])
             if drv:
                 t_next[i] -= hh
-            event = update_holds(holds[i], o[O_VLTR], o[O_SLIDE], hh)
+            event = update_holds(hold_i, o[O_VLTR], o[O_SLIDE], hh)
             if event != FULL:       # an incident: the vehicle leaves the physics, frozen as it is now
                 status[i] = event
                 freeze_t[i] = t_veh[i]
@@ -315,3 +335,46 @@ def advance_kernel(slots, duration, speed, wind, cos_th, sin_th, n_ratio, state,
         outs[i, O_PKV] = pk_v
         outs[i, O_PKF] = pk_f
         # a sample due exactly at the end of the call is taken at the start of the next one (same state)
+
+
+@njit(cache=True, error_model="numpy")
+def advance_call(slots, duration, speed, wind, angle, active, cls, cp_all, tp_all, aero_all, pts_all, ratio_v,
+                 ratio_len, buf_wind, buf_cos, buf_sin, buf_n, speed_store, state, mem, outs, status,
+                 f_hold, t_next, t_veh, freeze_t, holds, drv_on, gain, tau, period, t_trim, mu, ff_gain, ff_lag,
+                 ff_state, lin_all, lin_ref, phi_all, phi_h_all, phi_next, h_max, method, nit, low_speed_mps,
+                 resume_speed_mps):
+    """One ``Fleet.advance`` call in one compiled entry: :func:`prepare_inputs`, then (every input valid)
+    :func:`advance_kernel`, with the arguments of the two (the per-call work arrays ``buf_*``: the checked
+    wind, cos, sin and n ratio).
+
+    Parameters
+    ----------
+    slots, speed, wind, angle, active, cls, cp_all, ratio_v, ratio_len, speed_store
+        As :func:`prepare_inputs`.
+    duration : float
+        Time to advance [s].
+    tp_all, aero_all, pts_all
+        The classes' tire, aerodynamic and sample-point rows.
+    buf_wind, buf_cos, buf_sin, buf_n : ndarray
+        Work arrays of shapes (n, P) and (n,).
+    state, mem, outs, status, f_hold, t_next, t_veh, freeze_t, holds, drv_on, gain, tau, period, t_trim, mu
+        As :func:`advance_kernel`.
+    ff_gain, ff_lag, ff_state : ndarray
+        As :func:`advance_kernel`.
+    lin_all, lin_ref, phi_all, phi_h_all, phi_next, h_max, method, nit, low_speed_mps, resume_speed_mps
+        As :func:`advance_kernel`.
+
+    Returns
+    -------
+    code, row, point : int
+        As :func:`prepare_inputs` (nothing is advanced unless code is 0).
+    """
+    code, row, point = prepare_inputs(slots, speed, wind, angle, active, cls, cp_all, ratio_v, ratio_len,
+                                      buf_wind, buf_cos, buf_sin, buf_n, speed_store)
+    if code != 0:
+        return code, row, point
+    advance_kernel(slots, duration, speed, buf_wind, buf_cos, buf_sin, buf_n, state, mem, outs, status, f_hold,
+                   t_next, t_veh, freeze_t, holds, cls, cp_all, tp_all, aero_all, pts_all, drv_on, gain, tau,
+                   period, t_trim, mu, h_max, method, nit, low_speed_mps, resume_speed_mps, lin_all, lin_ref,
+                   phi_all, phi_h_all, phi_next, ff_gain, ff_lag, ff_state)
+    return 0, 0, 0

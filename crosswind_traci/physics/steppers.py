@@ -33,6 +33,10 @@ NL = 9
 #: step lengths whose phi matrices each vehicle keeps (the nominal sub-step and the pieces the driver's
 #: sampling instants cut from it: with a fixed coupling step and sampling period they repeat)
 NPHI = 4
+#: phi2's Taylor series: its degree and the largest ||z||_1 it is evaluated at (truncation < 1e-16; a
+#: multiple of 5 for the Paterson-Stockmeyer blocks of phi_matrices_full)
+PHI_TAYLOR_DEGREE = 20
+PHI_TAYLOR_NORM = 2.0
 
 
 @njit(cache=True, inline="always", fastmath=True, error_model="numpy")
@@ -82,7 +86,8 @@ def phi_matrices_full(lin, h):
     Notes
     -----
     Diagonal balancing by powers of two (exact: phi(D^-1 L D) = D^-1 phi(L) D), phi2 by its Taylor series
-    of degree 12 in Horner form at ||z||_1 <= 1/2 (truncation < 1e-16), phi1 = 1 + z phi2,
+    of degree 20 at ||z||_1 <= 2 (truncation < 2^21 / 23! < 1e-16), evaluated by Paterson-Stockmeyer in
+    blocks of five powers (7 matrix products instead of Horner's 20), phi1 = 1 + z phi2,
     e^z = 1 + z phi1, then scaling and squaring with e^(2z) = (e^z)^2, phi1(2z) = phi1(z) (e^z + 1) / 2,
     phi2(2z) = (phi1(z)^2 + 2 phi2(z)) / 4. Works for defective L (lateral offset, yaw angle and trim
     integral form a chain of integrators); a test checks it against scipy.linalg.expm of the augmented
@@ -90,7 +95,7 @@ def phi_matrices_full(lin, h):
 
     References
     ----------
-    Higham (2008), Ch. 10.
+    Higham (2008), Ch. 10 and Sec. 4.2 (Paterson-Stockmeyer).
     """
     z = np.empty((NL, NL))
     for i in range(NL):
@@ -119,29 +124,48 @@ def phi_matrices_full(lin, h):
             col += abs(z[i, j])
         nrm = max(nrm, col)
     sq = 0
-    while nrm > 0.5:
+    while nrm > PHI_TAYLOR_NORM:
         nrm *= 0.5
         sq += 1
     scale = 0.5 ** sq
     for i in range(NL):
         for j in range(NL):
             z[i, j] *= scale
-    # Horner: phi2 = sum_j z^j / (j + 2)!, j = 0 .. 12
-    coef = np.empty(13)
+    # phi2 = sum_j c_j z^j, c_j = 1 / (j + 2)!, j = 0 .. 20, as sum_k B_k (z^5)^k with
+    # B_k = sum_r c_(5k+r) z^r (r = 0 .. 4; B_4 = c_20), Horner in z^5 over the blocks
+    coef = np.empty(PHI_TAYLOR_DEGREE + 1)
     fct = 1.0
-    for j in range(13):
+    for j in range(PHI_TAYLOR_DEGREE + 1):
         fct *= (j + 2) if j > 0 else 2.0
         coef[j] = 1.0 / fct
-    f2 = np.zeros((NL, NL))
-    tmp = np.empty((NL, NL))
+    pw = np.empty((6, NL, NL))     # z^0 .. z^5
     for a in range(NL):
-        f2[a, a] = coef[12]
-    for j in range(11, -1, -1):
-        _mm(f2, z, tmp)
+        for b in range(NL):
+            pw[0, a, b] = 0.0
+            pw[1, a, b] = z[a, b]
+        pw[0, a, a] = 1.0
+    _mm(pw[1], pw[1], pw[2])
+    _mm(pw[2], pw[1], pw[3])
+    _mm(pw[2], pw[2], pw[4])
+    _mm(pw[4], pw[1], pw[5])
+    f2 = np.empty((NL, NL))
+    tmp = np.empty((NL, NL))
+    top = PHI_TAYLOR_DEGREE // 5
+    for a in range(NL):
+        for b in range(NL):
+            f2[a, b] = coef[5 * top] * pw[5, a, b]
+    for k in range(top - 1, -1, -1):
+        if k < top - 1:
+            _mm(f2, pw[5], tmp)
+            for a in range(NL):
+                for b in range(NL):
+                    f2[a, b] = tmp[a, b]
         for a in range(NL):
             for b in range(NL):
-                f2[a, b] = tmp[a, b]
-            f2[a, a] += coef[j]
+                acc = f2[a, b]
+                for r in range(5):
+                    acc += coef[5 * k + r] * pw[r, a, b]
+                f2[a, b] = acc
     f1 = np.empty((NL, NL))
     e = np.empty((NL, NL))
     _mm(z, f2, f1)
@@ -227,17 +251,19 @@ def linearise_kernel(s, lin, mem, u, f_drv, n_ratio, drv, wind, cth, sth, cp, tp
 
 
 @njit(cache=True, error_model="numpy")
-def _phi_slot(phi_h, phi, nxt, lin, h):
-    """Index of the cached (h phi1, h phi2) pair for step ``h`` (computed into the next slot if absent)."""
+def _phi_slot(phi_h_all, phi_all, phi_next, lin_all, i, h):
+    """Index q of vehicle i's cached (h phi1, h phi2) pair ``phi_all[q, i]`` for step ``h`` (computed into
+    the next cache slot if absent; the fleet's arrays and the slot are passed, not row views, which would
+    cost reference counting at every sub-step)."""
     for q in range(NPHI):
-        if abs(phi_h[q] - h) <= 1e-9 * h:
+        if abs(phi_h_all[i, q] - h) <= 1e-9 * h:
             return q
-    q = nxt[0]
-    nxt[0] = (q + 1) % NPHI
-    p1, p2 = phi_matrices_full(lin, h)
-    phi[q, 0] = p1
-    phi[q, 1] = p2
-    phi_h[q] = h
+    q = phi_next[i]
+    phi_next[i] = (q + 1) % NPHI
+    p1, p2 = phi_matrices_full(lin_all[i], h)
+    phi_all[q, i, 0] = p1
+    phi_all[q, i, 1] = p2
+    phi_h_all[i, q] = h
     return q
 
 
@@ -248,13 +274,13 @@ def _expo_step(s, h, k1, k2, sa, out, mem, nit, u, f_drv, n_ratio, drv, wind, ct
     s' = L s + N(s) with L the vehicle's Jacobian over Y .. Z (``lin_all[i]``, refreshed when the speed
     changes) and N = F - L s the remainder, which also carries the held driver force and wind:
     a = s + h phi1(hL) F(s), s_new = a + h phi2(hL) (F(a) - F(s) - L (a - s)); X by the trapezoid rule.
-    ``phi_all[i, q]`` holds (h phi1(hL), h phi2(hL)) for this h. Exact for the linear part whatever its
+    ``phi_all[q, i]`` holds (h phi1(hL), h phi2(hL)) for this h. Exact for the linear part whatever its
     stiffness (steering pair, fast lateral mode at low speed), second order whatever the Jacobian
     estimate. On entry k1 = F(s); on exit k1 = F(s_new)."""
     for a in range(NL):
         acc = 0.0
         for b in range(NL):
-            acc += phi_all[i, q, 0, a, b] * k1[b]
+            acc += phi_all[q, i, 0, a, b] * k1[b]
         sa[a] = s[a] + acc
     sa[X] = s[X] + h * k1[X]
     rhs(sa, k2, out, mem, nit, u, f_drv, n_ratio, drv, wind, cth, sth, cp, tp, aero, pts, mu)
@@ -271,7 +297,7 @@ def _expo_step(s, h, k1, k2, sa, out, mem, nit, u, f_drv, n_ratio, drv, wind, ct
     for a in range(NL):
         acc = 0.0
         for b in range(NL):
-            acc += phi_all[i, q, 1, a, b] * g[b]
+            acc += phi_all[q, i, 1, a, b] * g[b]
         s[a] = sa[a] + acc
     rhs(s, k1, out, mem, nit, u, f_drv, n_ratio, drv, wind, cth, sth, cp, tp, aero, pts, mu)
 

@@ -4,7 +4,7 @@
 Each table is one function of the anchors (:mod:`crosswind_traci.validation.anchors`), the stability
 checks (``physics.stability``) and the seed paper's cases (:mod:`crosswind_traci.validation.cases`), with
 the sizes of docs/validation.md (the tests run the same functions on smaller samples). Tables:
-``standalone``, ``turbulence``, ``thresholds``, ``sensitivity``, ``tunay``, ``stability``.
+``standalone``, ``turbulence``, ``thresholds``, ``sensitivity``, ``tunay``, ``stability``, ``admittance``.
 """
 from __future__ import annotations
 
@@ -13,6 +13,8 @@ from dataclasses import replace
 
 from ..physics.driver import DriverPopulation, default_driver, named_population, population_names
 from ..physics.stability import stable_set
+from ..wind.profile import minimum_height_m
+from ..wind.spectra import integral_length_scale_m
 from . import anchors as A
 
 CLASSES = ("compact_car", "light_van", "box_truck_empty", "box_truck_laden", "coach")
@@ -20,6 +22,10 @@ CLASSES = ("compact_car", "light_van", "box_truck_empty", "box_truck_laden", "co
 #: 92/6/EEC as amended; an assumption of the tables, not of the model)
 SPEEDS = {"compact_car": (80, 100, 120), "light_van": (80, 100, 120), "box_truck_empty": (80, 90),
           "box_truck_laden": (80, 90), "coach": (80, 100)}
+#: the demonstration bridge's deck height [m] and its terrain's roughness length [m] (the admittance table's
+#: length scale: EN 1991-1-4's 131 m, 223 m as a Kaimal scale, docs/wind.md)
+DECK_HEIGHT_M = 51.5
+DECK_ROUGHNESS_M = 0.3
 #: the delay test's 2-s gusts from calm [m/s] (about where each class deviates ~0.5-0.8 m)
 TUNAY_WINDS = {"compact_car": 15.0, "light_van": 7.5, "box_truck_empty": 7.5, "box_truck_laden": 10.0,
                "coach": 10.0}
@@ -175,9 +181,51 @@ def stability_table(max_wind_mps: float = 30.0) -> list[str]:
     return lines
 
 
+def admittance_table(cases=((20.0, 0.15), (24.0, 0.12), (27.7, 0.12)), n_vehicles=48, seeds=(1, 2)) -> list[str]:
+    """How much the body's averaging of the gusts moves lane keeping (:func:`anchors.turbulence_lane_keeping`
+    with each ``body_averaging``), per class at 80 km/h in the deck's Kaimal length scale.
+
+    Parameters
+    ----------
+    cases : tuple of (float, float), optional
+        (local mean [m/s], turbulence intensity [-]) pairs (default: a 20 m/s mean at Iu 0.15, 24 and the
+        demonstration deck's 27.7 m/s at 0.12).
+    n_vehicles : int, optional
+        Vehicles per seed (default 48).
+    seeds : tuple of int, optional
+        Field seeds.
+
+    Returns
+    -------
+    list of str
+        Markdown lines: offset SD [m], protrusions, wheel lifts and incidents per vehicle-km with the model's
+        sample points, with no averaging along the body ("centre") and with the height-wise admittance
+        added (an offset SD of 0 with incidents: every vehicle lifted off before the counting began).
+    """
+    lines = [_row(("class", "mean [m/s]", "Iu", "vehicle-km per variant")
+                  + tuple(f"{q}: {how}" for q in ("offset SD [m]", "protrusions / vkm", "wheel lifts / vkm",
+                                                  "incidents / vkm") for how in A.BODY_AVERAGING)),
+             _row(("---",) * (4 + 4 * len(A.BODY_AVERAGING)))]
+    ell = float(integral_length_scale_m(DECK_HEIGHT_M, DECK_ROUGHNESS_M, minimum_height_m(DECK_ROUGHNESS_M)))
+    for c in CLASSES:
+        for mean, iu in cases:
+            sd, prot, lift, inc = {}, {}, {}, {}
+            for how in A.BODY_AVERAGING:
+                rs = [A.turbulence_lane_keeping(c, 80.0, mean, iu, n_vehicles=n_vehicles, seed=s, length_scale_m=ell,
+                                                body_averaging=how) for s in seeds]
+                vkm = sum(r["vehicle_km"] for r in rs)
+                sd[how] = f"{(sum(r['offset_sd_m'] ** 2 for r in rs) / len(rs)) ** 0.5:.3f}"
+                prot[how] = f"{sum(r['protrusions_per_vkm'] * r['vehicle_km'] for r in rs) / vkm:.3f}"
+                lift[how] = f"{sum(r['wheel_lifts_per_vkm'] * r['vehicle_km'] for r in rs) / vkm:.3f}"
+                inc[how] = f"{sum(r['incidents_per_vkm'] * r['vehicle_km'] for r in rs) / vkm:.3f}"
+            lines.append(_row((c, f"{mean:g}", f"{iu:.2f}", f"{vkm:.0f}")
+                              + tuple(d[how] for d in (sd, prot, lift, inc) for how in A.BODY_AVERAGING)))
+    return lines
+
+
 TABLES = {"standalone": standalone_table, "turbulence": turbulence_table, "thresholds": thresholds_table,
           "sensitivity": lambda: thresholds_table(tuple(_variants())), "tunay": tunay_table,
-          "stability": stability_table}
+          "stability": stability_table, "admittance": admittance_table}
 
 
 def main(argv=None) -> int:

@@ -9,7 +9,8 @@ Every function runs the physics core alone (``Fleet``, no SUMO), one vehicle per
 - :func:`turbulence_lane_keeping` vehicles of one class driving a straight road through synthetic
   turbulence (``wind.turbulence.synthesise_normalised_grid``: Kaimal spectrum, Davenport coherence),
   trimmed in its mean: protrusions, wheel lifts, LTR warnings and incidents per vehicle-km, and the
-  standard deviation of the wind-induced offset (to compare with the lateral wander of traffic);
+  standard deviation of the wind-induced offset (to compare with the lateral wander of traffic); with
+  ``body_averaging`` it also measures whether the body's aerodynamic admittance matters;
 - :func:`gust_thresholds` trimmed in a local mean U, a 3-s gust to 1.5 U (a 3-s gust factor of 1.5,
   Wieringa's value at a turbulence intensity of ~0.17): the gust at which the phase-mean largest offset
   reaches the lane margin, and the gust at which half the phases lift a wheel;
@@ -32,11 +33,12 @@ from dataclasses import replace
 import numpy as np
 
 from ..coupling.events import marking_excursions_m, outline_half_width_m
+from ..errors import ConfigError
 from ..physics.classes import load_vehicle_class
 from ..physics.driver import DriverParams, default_driver
 from ..physics.incidents import LTR_WARNING_LEVEL, WHEEL_LIFT_LTR
 from ..physics.perturb import perturbed_fleet
-from ..wind.spectra import default_length_scale_m
+from ..wind.spectra import default_length_scale_m, height_admittance
 from ..wind.turbulence import make_generator, synthesise_normalised_grid
 
 #: lane width of the anchors [m] (the seed paper's 3.6 m)
@@ -45,6 +47,8 @@ LANE_WIDTH_M = 3.6
 PHASES = 8
 #: the 3-s gust factor of :func:`gust_thresholds` (Wieringa: 1.45 / 1.60 at Iu 0.15 / 0.20)
 GUST_FACTOR = 1.5
+#: how :func:`turbulence_lane_keeping` lets the body average the gusts
+BODY_AVERAGING = ("points", "centre", "points+height")
 
 
 def lane_margin_m(vehicle: str) -> float:
@@ -147,7 +151,8 @@ STANDALONE_CASES = {
 def turbulence_lane_keeping(vehicle: str, speed_kmh: float, mean_mps: float, turbulence_intensity: float,
                             n_vehicles: int = 24, road_m: float = 3000.0, runin_m: float = 200.0, seed: int = 1,
                             dt_s: float = 0.1, length_scale_m: float | None = None,
-                            driver: DriverParams | None = None, aero_scale: float = 1.0) -> dict:
+                            driver: DriverParams | None = None, aero_scale: float = 1.0,
+                            body_averaging: str = "points") -> dict:
     """Vehicles of one class on a straight road through synthetic along-wind turbulence at 90 deg.
 
     Each vehicle enters the same frozen-in-time field at another time (shifted by the field's period over
@@ -180,6 +185,12 @@ def turbulence_lane_keeping(vehicle: str, speed_kmh: float, mean_mps: float, tur
         The driver (default: the class's own).
     aero_scale : float, optional
         Factor on every aerodynamic load (default 1).
+    body_averaging : {"points", "centre", "points+height"}, optional
+        How the body averages the gusts: "points" (the model, and the coupling: each sample point along
+        the body reads the field where it is), "centre" (every point reads the body's centre: no averaging
+        along the body), "points+height" (the model's points in a field filtered in time at every position
+        by the height-wise admittance over the class's height, ``wind.spectra.height_admittance``; the
+        measurement of docs/validation.md, "Aerodynamic admittance").
 
     Returns
     -------
@@ -193,9 +204,15 @@ def turbulence_lane_keeping(vehicle: str, speed_kmh: float, mean_mps: float, tur
     n_x = int(road_m / dx) + 1
     n_t = int(round(600.0 / dt_s))
     ell = default_length_scale_m(10.0) if length_scale_m is None else length_scale_m
-    field = synthesise_normalised_grid(n_x, dx, n_t, dt_s, mean_mps, ell, make_generator(seed))
-    field = mean_mps + (turbulence_intensity * mean_mps) * field.astype(float)
+    if body_averaging not in BODY_AVERAGING:
+        raise ConfigError("body_averaging", body_averaging, " or ".join(repr(b) for b in BODY_AVERAGING))
+    field = synthesise_normalised_grid(n_x, dx, n_t, dt_s, mean_mps, ell, make_generator(seed)).astype(float)
     vc = load_vehicle_class(vehicle)
+    if body_averaging == "points+height":
+        # the time series at every position filtered by the admittance (the field is periodic in time)
+        gain = np.sqrt(height_admittance(np.fft.rfftfreq(n_t, dt_s), vc.height_m, mean_mps))
+        field = np.fft.irfft(np.fft.rfft(field, axis=0) * gain[:, None], n_t, axis=0)
+    field = mean_mps + (turbulence_intensity * mean_mps) * field
     drivers = _phased(vehicle, driver, n_vehicles, step=0.6180339887)
     n = len(drivers)
     fleet = perturbed_fleet(aero_coefficient_scale=aero_scale, capacity=n)
@@ -203,6 +220,8 @@ def turbulence_lane_keeping(vehicle: str, speed_kmh: float, mean_mps: float, tur
                       check_stability=False)
     pts = fleet.body_sample_points_m(slots)
     used = np.isfinite(pts[0])
+    if body_averaging == "centre":
+        pts[:, used] = np.mean(pts[:, used], axis=1, keepdims=True)
     u = np.full(n, speed_kmh / 3.6)
     ang = np.full(n, math.pi / 2)
     shift = (np.arange(n) * (n_t // n)) % n_t
@@ -265,6 +284,12 @@ def gust_thresholds(vehicle: str, speed_kmh: float, driver: DriverParams | None 
         Driver phases (default 8).
     aero_scale : float, optional
         Factor on every aerodynamic load (default 1).
+    body_averaging : {"points", "centre", "points+height"}, optional
+        How the body averages the gusts: "points" (the model, and the coupling: each sample point along
+        the body reads the field where it is), "centre" (every point reads the body's centre: no averaging
+        along the body), "points+height" (the model's points in a field filtered in time at every position
+        by the height-wise admittance over the class's height, ``wind.spectra.height_admittance``; the
+        measurement of docs/validation.md, "Aerodynamic admittance").
 
     Returns
     -------

@@ -330,3 +330,49 @@ def davenport_coherence(frequency_hz, separation_m, mean_speed_mps, decay=DAVENP
     f = np.abs(np.asarray(frequency_hz, float))
     dx = np.abs(np.asarray(separation_m, float))
     return np.exp(-decay * f * dx / np.asarray(mean_speed_mps, float))  # Davenport (1961)
+
+
+#: Davenport decay coefficient for vertical separations (the lower end of the measured 10-16 range for the
+#: along-wind component; a lower decay keeps more of the gusts, the conservative side)
+VERTICAL_DECAY = 10.0
+
+
+def height_admittance(frequency_hz, height_m, mean_speed_mps, decay=VERTICAL_DECAY):
+    """Aerodynamic admittance of a body of a given height: the part of the along-wind spectrum left in the
+    load averaged over the height, with Davenport's exponential coherence.
+
+    Parameters
+    ----------
+    frequency_hz : float or array
+        Frequency f [Hz].
+    height_m : float
+        Height the load is averaged over h [m] (> 0).
+    mean_speed_mps : float
+        Mean wind speed U [m/s] (> 0).
+    decay : float, optional
+        Vertical decay coefficient C_z [-] (default :data:`VERTICAL_DECAY`).
+
+    Returns
+    -------
+    float or array
+        chi^2(f) [-], 1 at f = 0, falling as 2 / eta at high frequency.
+
+    Notes
+    -----
+    The variance of the average over a line of length h of a field with root coherence exp(-eta |dz| / h),
+    eta = C_z f h / U: chi^2 = 2 (eta - 1 + exp(-eta)) / eta^2 (quasi-steady loads, no body-induced
+    unsteadiness). Used to measure whether the vehicle's height-wise averaging matters
+    (``validation.anchors.turbulence_lane_keeping``); the coupling does not apply it (docs/validation.md,
+    "Aerodynamic admittance").
+
+    References
+    ----------
+    Davenport, A. G. (1961), Q. J. R. Meteorol. Soc. 87, 194-211 [L]; Simiu, E. & Scanlan, R. H. (1996).
+    Wind Effects on Structures, 3rd ed., Wiley, Sec. 2.3.4 [L] (docs/references.md, "Wind").
+    """
+    f = np.abs(np.asarray(frequency_hz, float))
+    eta = decay * f * float(height_m) / float(mean_speed_mps)
+    small = eta < 1e-2     # the closed form cancels there: its series, truncated below 3e-11
+    safe = np.where(small, 1.0, eta)
+    chi2 = 2.0 * (safe - 1.0 + np.exp(-safe)) / safe ** 2
+    return np.where(small, 1.0 - eta / 3.0 + eta ** 2 / 12.0 - eta ** 3 / 60.0, chi2)
