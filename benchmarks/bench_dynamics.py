@@ -45,7 +45,7 @@ from crosswind_traci.seeds import generator  # noqa: E402
 BASE_SEED = 20060601
 COUPLING_STEP_S = 0.1
 #: simulated duration per fleet size [s], so that each measurement takes a few seconds of wall time
-DURATIONS_S = {30: 400.0, 1000: 40.0, 10000: 8.0}
+DURATIONS_S = {30: 2000.0, 1000: 40.0, 10000: 8.0}
 QUICK_DURATIONS_S = {30: 40.0, 1000: 4.0, 10000: 1.0}
 GUST_TIME_SCALE_S = 2.0
 GUST_INTENSITY = 0.15
