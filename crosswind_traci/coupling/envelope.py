@@ -320,7 +320,7 @@ def run_envelope(scenario, site, wind, zones) -> dict[str, ClassEnvelope]:
                 check_operating_envelope(cls, v_kmh, w_mps, population, scenario.aero_coefficient_scale)
             except ConfigError as err:
                 raise ConfigError(err.field, err.value, f"{err.allowed} [the run: class {cls!r} drives at up to "
-                                  f"{v_kmh:g} km/h in its zones (vType maxSpeed, lane limit x speedFactor bound"
+                                  f"{v_kmh:.0f} km/h in its zones (vType maxSpeed, lane limit x speedFactor bound"
                                   f"{', posted limit' if v_kmh < speed_kmh(math.inf) else ''}) and meets local "
                                   f"means of up to {w_mps:.1f} m/s at U10 {scenario.wind.speed_mps:g} m/s; a posted "
                                   f"limit lets it drive at up to that limit x its speedFactor bound "

@@ -379,16 +379,19 @@ def check_operating_envelope(vehicle: str, max_speed_kmh: float, max_local_mean_
                                              is None for dd in drivers)]
         ok_wind = [w for w in winds if all(first_unstable_cell(vehicle, dd, max_speed_kmh, w, aero_scale)
                                            is None for dd in drivers)]
-        speed_hint = (f"a speed limit of at most {max(ok_speed):g} km/h for this class while local means reach "
-                      f"{max_local_mean_mps:g} m/s" if ok_speed else "no speed of 40 km/h or more is stable there")
-        wind_hint = (f"or closing to it above a local mean of {max(ok_wind):g} m/s at {max_speed_kmh:g} km/h"
+        speed_hint = (f"a speed limit of at most {max(ok_speed):.0f} km/h for this class while local means reach "
+                      f"{max_local_mean_mps:.1f} m/s" if ok_speed else "no speed of 40 km/h or more is stable there")
+        wind_hint = (f"or closing to it above a local mean of {max(ok_wind):.1f} m/s at {max_speed_kmh:.0f} km/h"
                      if ok_wind else "")
+        # both margins 0: no scaling of this driver's gain is stable (gain_margins' convention)
+        margins = (f"gain margins lower {lower:.2f} / upper {upper:.2f} (both must exceed 1)" if upper > 0.0 else
+                   "gain margins lower 0 / upper 0: no gain of this driver keeps the loop stable there")
         raise ConfigError("operating envelope",
                           {"vehicle_class": vehicle, "speed_kmh": cell.speed_kmh, "local_mean_wind_mps": cell.wind_mps},
                           f"an envelope in which every drawable driver of class {vehicle!r} is stable: at "
                           f"{cell.speed_kmh:g} km/h trimmed in a {cell.wind_mps:g} m/s local mean wind the driver "
-                          f"(preview {d.preview_time_s:g} s, sampling period {d.sampling_period_s:g} s) has gain "
-                          f"margins lower {lower:.3f} / upper {upper:.3f} (both must exceed 1); change the scenario: "
+                          f"(preview {d.preview_time_s:g} s, sampling period {d.sampling_period_s:g} s) has "
+                          f"{margins}; change the scenario: "
                           f"{speed_hint} {wind_hint}".rstrip() + f", or a driver for the class "
                           f"(data/drivers/{vehicle}.toml: {_gain_hint(d, lower, upper)})")
     taus = [d.preview_time_s for d in drivers]
