@@ -190,8 +190,7 @@ def advance_kernel(slots, duration, speed, wind, cos_th, sin_th, n_ratio, state,
     lin_all, lin_ref, phi_all, phi_h_all, phi_next : ndarray
         Per slot, the exponential step's cache: Jacobian, the speed and the lateral velocity it was taken at
         [m/s] (NaN: none), phi matrices for up to NPHI step lengths (NPHI, slots, 2, NL, NL), their step
-        lengths [s] (NaN: empty),
-        next slot to overwrite.
+        lengths [s] (NaN: empty), next slot to overwrite.
     ff_gain, ff_lag, ff_state : ndarray
         Per slot: the feed-forward's gain k [-], perception lag [s] and lag state [N] (updated).
 
