@@ -23,12 +23,12 @@ reaction model. Both in docs/references.md, "Drivers".
 """
 from __future__ import annotations
 
-import math
-
 from numba import njit
 
-from .columns import CP_LF, CP_LN, CP_LR, CP_M, CP_NPTS, CP_RHO, CP_RW, CP_S, CP_TC, TP_DZ1, TP_DZ2, TP_FZ0, TP_R0
-from .kernel import FASTMATH, GRAVITY, _abs_angle
+from .columns import CP_LF, CP_LR, CP_M, CP_RW, CP_TC, TP_DZ1, TP_DZ2, TP_FZ0, TP_R0
+from .aero_loads import aero_loads
+from .fastmath import FASTMATH
+from .kernel import GRAVITY
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
@@ -58,7 +58,7 @@ def wind_push_rim_force(u, wind, cos_th, sin_th, cp, tp, aero, pts, n_ratio, mu)
 
     Notes
     -----
-    The side force Y and yaw moment N of Eqs. (4)-(5) at the body sample points (as ``kernel.rhs``); held
+    The side force Y and yaw moment N of Eqs. (4)-(5) at the body sample points (``aero_loads.aero_loads``); held
     without yawing they need a front-axle force Fyf = -(Y l_r + N) / (l_f + l_r). In the force-control
     reading of Eq. (9) (wc' = 0) a steady rim force f holds Fyf = f r / (n (t_p + t_c)), so
     F_w = (t_p + t_c) Fyf n / r, with t_p the pneumatic trail at zero slip and static load and t_c the
@@ -69,40 +69,8 @@ def wind_push_rim_force(u, wind, cos_th, sin_th, cp, tp, aero, pts, n_ratio, mu)
     ----------
     Maruyama & Yamazaki (2006), Eqs. (4), (5), (9).
     """
-    rho_s = 0.5 * cp[CP_RHO] * cp[CP_S]
-    ln = cp[CP_LN]
-    npts = int(cp[CP_NPTS])
-    ngrid = aero.shape[0]
-    inv_step = (ngrid - 1) / math.pi
-    fy_a = 0.0
-    n_a = 0.0
-    for k in range(npts):
-        w = wind[k]
-        ax = w * cos_th - u
-        ay = -w * sin_th
-        v2 = ax * ax + ay * ay
-        if v2 <= 0.0:
-            continue
-        yq = -ay
-        if yq > 0.0:
-            sgn = 1.0
-        elif yq < 0.0:
-            sgn = -1.0
-        else:
-            sgn = math.copysign(1.0, yq) if ax > 0.0 else 0.0
-        pos = _abs_angle(yq, -ax) * inv_step
-        i0 = int(pos)
-        if i0 >= ngrid - 1:
-            i0 = ngrid - 2
-        fr = pos - i0
-        cy = aero[i0, 0] + fr * (aero[i0 + 1, 0] - aero[i0, 0])
-        cn = aero[i0, 1] + fr * (aero[i0 + 1, 1] - aero[i0, 1])
-        q = rho_s * v2
-        fp = -sgn * q * cy                              # (4)
-        fy_a += fp
-        n_a += -sgn * q * ln * cn + pts[k] * fp         # (5) plus the point's force about the body centre
-    fy_a /= npts
-    n_a /= npts
+    # the loads with the vehicle at y = psi = v = 0 (the wind's push, not the vehicle's own motion)
+    fy_a, n_a, _mx, _lift = aero_loads(u, 0.0, 1.0, 0.0, wind, cos_th, sin_th, cp, aero, pts)
     lf = cp[CP_LF]
     lr = cp[CP_LR]
     wb = lf + lr

@@ -26,7 +26,8 @@ from .columns import (CP_IST, CP_NPTS, CP_RW, FULL, LIFTED, LOW_SPEED, NOUT, NS,
                       O_PKR, O_PKV, O_PKY, O_SLIDE, O_VLTR, P, PHI, R, SIDESLIP, V, WC, X, Y, Z)
 from .feedforward import lagged_feedforward, wind_push_rim_force
 from .incidents import update_holds
-from .kernel import FASTMATH, preview_deviation, quasi_static, rhs
+from .fastmath import FASTMATH
+from .kernel import preview_deviation, quasi_static, rhs
 from .steppers import NL, NPHI, _expo_step, _phi_slot, _rk4_step, linearise_kernel
 
 #: relative speed change that triggers a new linearisation (the Jacobian scales with 1 / u)

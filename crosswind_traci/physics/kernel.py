@@ -1,5 +1,6 @@
 """The compiled vehicle-driver model: Magic Formula tires, the right-hand side, the driver's preview and
-the quasi-static low-speed margins (numba, one vehicle per call; integrators in ``integrate.py``).
+the quasi-static low-speed margins (numba, one vehicle per call; the aerodynamic loads in
+``aero_loads.py``, integrators in ``steppers.py`` and ``integrate.py``).
 
 Model (Maruyama & Yamazaki 2006, "the seed paper"; signs per docs/glossary.md, ISO 8855 body axes x
 forward, y left, z up; yaw and roll positive by the right-hand rule, i.e. nose left and top to the right):
@@ -45,60 +46,15 @@ import math
 import numpy as np
 from numba import njit
 
+from .aero_loads import aero_loads
 from .columns import (CP_CF, CP_CR, CP_CST, CP_D, CP_H, CP_HRA, CP_IST, CP_IXX, CP_IZ, CP_KF, CP_KR, CP_KST,
-                      CP_LF, CP_LL, CP_LN, CP_LR, CP_M, CP_NPTS, CP_RHO, CP_RW, CP_S, CP_TC, DC, M_FEXT,
-                      M_FYF, M_FYR, M_NEXT, M_SAT, NMEM, NOUT, NS, O_AY, O_CF, O_CR, O_DT, O_KSAT, O_LTR,
-                      O_SLIDE, O_VLTR, P, PHI, PSI, R, TP_BZ1, TP_BZ2, TP_CY1, TP_CZ1, TP_DY1, TP_DY2, TP_DZ1, TP_DZ2,
-                      TP_EY1, TP_EY2, TP_EZ1, TP_FZ0, TP_KY1, TP_KY2, TP_R0, V, WC, X, Y, Z)
+                      CP_LF, CP_LR, CP_M, CP_RW, CP_TC, DC, M_FEXT, M_FYF, M_FYR, M_NEXT, M_SAT, NMEM, NOUT, NS,
+                      O_AY, O_CF, O_CR, O_DT, O_KSAT, O_LTR, O_SLIDE, O_VLTR, P, PHI, PSI, R, TP_BZ1, TP_BZ2,
+                      TP_CY1, TP_CZ1, TP_DY1, TP_DY2, TP_DZ1, TP_DZ2, TP_EY1, TP_EY2, TP_EZ1, TP_FZ0, TP_KY1, TP_KY2,
+                      TP_R0, V, WC, X, Y, Z)
+from .fastmath import FASTMATH, _atan
 
 GRAVITY = 9.80665
-#: LLVM fast-math flags that keep inf/nan semantics (no 'nnan', 'ninf'): contraction, reciprocal,
-#: reassociation, approximate library functions
-FASTMATH = {"contract", "arcp", "nsz", "reassoc", "afn"}
-
-
-#: odd polynomial atan(t) = t P(t^2) on [0, 1], weighted least squares on Chebyshev nodes (fitted here);
-#: max |error| 3.4e-10 rad, i.e. 4e-8 of the aerodynamic tables' 0.5 deg grid step (negligible next to
-#: their linear interpolation), and exactly odd, so mirror symmetry and atan(0) = 0 hold exactly
-_ATAN_P = (0.9999999996672377, -0.33333324718654317, 0.1999963059013775, -0.1427949292395651,
-           0.11056673502451608, -0.08806900599896064, 0.06734617862489041, -0.04461830192503212,
-           0.022496366971308815, -0.007303994930137185, 0.0011120568210380775)
-
-
-@njit(cache=True, inline="always", fastmath=FASTMATH, error_model="numpy")
-def _abs_angle(yy, xx):
-    """|atan2(yy, xx)| in [0, pi] without a library call (one division and a degree-21 polynomial)."""
-    ay = abs(yy)
-    ax = abs(xx)
-    if ay <= ax:
-        t = ay / ax
-    else:
-        t = ax / ay
-    t2 = t * t
-    p = _ATAN_P[10]
-    p = p * t2 + _ATAN_P[9]
-    p = p * t2 + _ATAN_P[8]
-    p = p * t2 + _ATAN_P[7]
-    p = p * t2 + _ATAN_P[6]
-    p = p * t2 + _ATAN_P[5]
-    p = p * t2 + _ATAN_P[4]
-    p = p * t2 + _ATAN_P[3]
-    p = p * t2 + _ATAN_P[2]
-    p = p * t2 + _ATAN_P[1]
-    p = p * t2 + _ATAN_P[0]
-    a = t * p
-    if ay > ax:
-        a = 0.5 * math.pi - a
-    if xx < 0.0:
-        a = math.pi - a
-    return a
-
-
-@njit(cache=True, inline="always", fastmath=FASTMATH, error_model="numpy")
-def _atan(x):
-    """atan(x) by :func:`_abs_angle`'s polynomial (max |error| 3.4e-10 rad; exactly odd)."""
-    return math.copysign(_abs_angle(x, 1.0), x)
-
 
 @njit(cache=True, inline="always", fastmath=FASTMATH, error_model="numpy")
 def _mf_lateral(alpha, fz, tp, mu):
@@ -263,56 +219,8 @@ def rhs(s, ds, out, mem, nit, u, f_drv, n_ratio, driver_on, wind, cos_th, sin_th
     h = cp[CP_H]
     hra = cp[CP_HRA]
     hp = h - hra
-    rho_s = 0.5 * cp[CP_RHO] * cp[CP_S]
-    ln = cp[CP_LN]
-    ll = cp[CP_LL]
-    npts = int(cp[CP_NPTS])
-    # ---- aerodynamics, Eqs. (4)-(5) generalised, sampled at npts points (weights 1 / npts)
-    fy_a = 0.0
-    n_a = 0.0
-    mx_a = 0.0
-    lift = 0.0
-    ngrid = aero.shape[0]
-    inv_step = (ngrid - 1) / math.pi
-    for k in range(npts):
-        w = wind[k]
-        wx = w * cos_th
-        wy = -w * sin_th
-        # relative air velocity in body axes: wind (rotated by -psi) minus vehicle velocity
-        ax = wx * cpsi + wy * spsi - u
-        ay = -wx * spsi + wy * cpsi - v
-        v2 = ax * ax + ay * ay
-        if v2 <= 0.0:
-            continue
-        # beta = atan2(-ay, -ax) > 0: the air comes from the left; only |beta| and its sign are needed
-        yq = -ay
-        if yq > 0.0:
-            sgn = 1.0
-        elif yq < 0.0:
-            sgn = -1.0
-        else:   # the sign atan2 gives on the axis: +-pi for a tail wind (signed zero), 0 head-on
-            sgn = math.copysign(1.0, yq) if ax > 0.0 else 0.0
-        pos = _abs_angle(yq, -ax) * inv_step
-        i0 = int(pos)
-        if i0 >= ngrid - 1:
-            i0 = ngrid - 2
-        fr = pos - i0
-        # aero is (grid, 4): the four coefficients of a grid angle share a cache line
-        cy = aero[i0, 0] + fr * (aero[i0 + 1, 0] - aero[i0, 0])
-        cn = aero[i0, 1] + fr * (aero[i0 + 1, 1] - aero[i0, 1])
-        cl = aero[i0, 2] + fr * (aero[i0 + 1, 2] - aero[i0, 2])
-        cz = aero[i0, 3] + fr * (aero[i0 + 1, 3] - aero[i0, 3])
-        q = rho_s * v2
-        fp = -sgn * q * cy                   # (4) leeward side force, body y
-        fy_a += fp
-        n_a += -sgn * q * ln * cn + pts[k] * fp     # (5) plus the point's side force about the body centre
-        mx_a += sgn * q * ll * cl
-        lift += q * cz
-    inv_n = 1.0 / npts
-    fy_a *= inv_n
-    n_a *= inv_n
-    mx_a *= inv_n
-    lift *= inv_n
+    # ---- aerodynamics, Eqs. (4)-(5) generalised, sampled along the body
+    fy_a, n_a, mx_a, lift = aero_loads(u, v, cpsi, spsi, wind, cos_th, sin_th, cp, aero, pts)
     # ---- vertical loads per axle (lift shared as the static weight: assumption, no pitch)
     fz_f = (m * GRAVITY - lift) * lr / wb
     fz_r = (m * GRAVITY - lift) * lf / wb

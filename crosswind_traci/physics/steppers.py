@@ -26,7 +26,8 @@ import numpy as np
 from numba import njit
 
 from .columns import NOUT, NS, X
-from .kernel import FASTMATH, rhs
+from .fastmath import FASTMATH
+from .kernel import rhs
 
 #: states of the linearised block of the exponential step (Y .. Z; X is advanced by the trapezoid rule)
 NL = 9

@@ -13,7 +13,8 @@ from numba import njit
 
 from .columns import CP_NPTS, DC, NMEM, NOUT, NS, P, PHI, PSI, R, V, WC, X, Y, Z
 from .feedforward import wind_push_rim_force
-from .kernel import FASTMATH, rhs
+from .fastmath import FASTMATH
+from .kernel import rhs
 
 
 @njit(cache=True, fastmath=FASTMATH)

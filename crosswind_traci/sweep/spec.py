@@ -38,7 +38,6 @@ re-runs nothing, and a layout file whose content changed is a new run.
 """
 from __future__ import annotations
 
-import functools
 import hashlib
 import itertools
 import json
@@ -50,6 +49,7 @@ from pathlib import Path
 
 from .. import seeds
 from .._toml import check_keys, check_number, check_table, check_tables, existing_file, integer, number, string
+from ..coupling.provenance import file_digest as bytes_digest
 from ..coupling.run import parse_run_options
 from ..errors import ConfigError
 from .parameters import FILE_PARAMETERS, OVERRIDING_OPTIONS, PARAMETERS, check_parameter, normalise
@@ -160,18 +160,7 @@ def _file_digest(path: Path, depth: int = 0) -> str:
             data = json.dumps(_canonical(doc, path.parent, depth), sort_keys=True, separators=(",", ":"),
                               default=str).encode("utf-8")
             return "blake2b:" + hashlib.blake2b(data, digest_size=16).hexdigest()
-    stat = path.stat()
-    return _bytes_digest(str(path), stat.st_mtime_ns, stat.st_size)
-
-
-@functools.lru_cache(maxsize=256)
-def _bytes_digest(path: str, _mtime_ns: int, _size: int) -> str:
-    """Digest of a file's bytes (cached per path, modification time and size: networks are large)."""
-    h = hashlib.blake2b(digest_size=16)
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return "blake2b:" + h.hexdigest()
+    return bytes_digest(path)   # the run's own record of its inputs (cached: networks are large)
 
 
 def file_digest(path: str | Path) -> str:
