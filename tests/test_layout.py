@@ -115,6 +115,30 @@ def _undocumented(func) -> list[str]:
     return [p.name for p in params if not _documented(doc, p.name)]
 
 
+def _documented_names(doc: str) -> list[str]:
+    # the names a numpydoc "Parameters" section lists (its unindented "name : type" lines)
+    section = re.search(r"^Parameters\n-+\n(.*?)(?=^\w[\w ]*\n-+\n|\Z)", doc, flags=re.MULTILINE | re.DOTALL)
+    names = []
+    for line in section.group(1).splitlines() if section else []:
+        entry = re.match(r"^(\*{0,2}\w+(?:\s*,\s*\*{0,2}\w+)*)\s*(:|$)", line)
+        if entry:
+            names += [n.strip().lstrip("*") for n in entry.group(1).split(",")]
+    return names
+
+
+@pytest.mark.parametrize("module_name", list(_module_names()))
+def test_public_functions_document_only_their_own_parameters(module_name):
+    # a Parameters entry for an argument the function does not take (a copied docstring) misleads
+    module = importlib.import_module(module_name)
+    extra = {}
+    for name, func in _public_callables(module):
+        params = set(inspect.signature(func).parameters)
+        wrong = [n for n in _documented_names(inspect.getdoc(func) or "") if n not in params]
+        if wrong:
+            extra[name] = wrong
+    assert not extra, f"{module_name}: numpydoc entries for parameters the function does not take: {extra}"
+
+
 @pytest.mark.parametrize("module_name", list(_module_names()))
 def test_public_functions_document_their_parameters(module_name):
     module = importlib.import_module(module_name)

@@ -284,12 +284,6 @@ def gust_thresholds(vehicle: str, speed_kmh: float, driver: DriverParams | None 
         Driver phases (default 8).
     aero_scale : float, optional
         Factor on every aerodynamic load (default 1).
-    body_averaging : {"points", "centre", "points+height"}, optional
-        How the body averages the gusts: "points" (the model, and the coupling: each sample point along
-        the body reads the field where it is), "centre" (every point reads the body's centre: no averaging
-        along the body), "points+height" (the model's points in a field filtered in time at every position
-        by the height-wise admittance over the class's height, ``wind.spectra.height_admittance``; the
-        measurement of docs/validation.md, "Aerodynamic admittance").
 
     Returns
     -------
