@@ -23,6 +23,7 @@ from pathlib import Path
 
 from ..errors import ConfigError, StorageError
 from ._traci_calls import sumo_binary, sumo_module
+from .provenance import file_digest
 from .scenario import Scenario, xml_root
 
 
@@ -42,7 +43,7 @@ def warm_state_key(scenario: Scenario) -> str:
     h = hashlib.blake2b(digest_size=12)
     for p in (scenario.net_file, *scenario.route_files, *scenario.additional_files):
         h.update(str(p).encode())
-        h.update(hashlib.blake2b(Path(p).read_bytes(), digest_size=16).digest())
+        h.update(file_digest(p).encode())   # by content, as run.json records the inputs
     h.update(json.dumps([scenario.seed, scenario.begin_s, scenario.warmup_s, scenario.sumo_option_dict()],
                         sort_keys=True, default=str).encode())
     return h.hexdigest()
