@@ -11,10 +11,11 @@ from __future__ import annotations
 import sys
 from dataclasses import replace
 
+from ..network import load_network_site
 from ..physics.driver import DriverPopulation, default_driver, named_population, population_names
 from ..physics.stability import stable_set
 from ..wind.profile import minimum_height_m
-from ..wind.spectra import integral_length_scale_m
+from ..wind.spectra import VEHICLE_REFERENCE_HEIGHT_M, integral_length_scale_m
 from . import anchors as A
 
 CLASSES = ("compact_car", "light_van", "box_truck_empty", "box_truck_laden", "coach")
@@ -22,10 +23,6 @@ CLASSES = ("compact_car", "light_van", "box_truck_empty", "box_truck_laden", "co
 #: 92/6/EEC as amended; an assumption of the tables, not of the model)
 SPEEDS = {"compact_car": (80, 100, 120), "light_van": (80, 100, 120), "box_truck_empty": (80, 90),
           "box_truck_laden": (80, 90), "coach": (80, 100)}
-#: the demonstration bridge's deck height [m] and its terrain's roughness length [m] (the admittance table's
-#: length scale: EN 1991-1-4's 131 m, 223 m as a Kaimal scale, docs/wind.md)
-DECK_HEIGHT_M = 51.5
-DECK_ROUGHNESS_M = 0.3
 #: the delay test's 2-s gusts from calm [m/s] (about where each class deviates ~0.5-0.8 m)
 TUNAY_WINDS = {"compact_car": 15.0, "light_van": 7.5, "box_truck_empty": 7.5, "box_truck_laden": 10.0,
                "coach": 10.0}
@@ -181,9 +178,30 @@ def stability_table(max_wind_mps: float = 30.0) -> list[str]:
     return lines
 
 
+def deck_length_scale_m(network: str = "expressway") -> float:
+    """The Kaimal length scale the coupling gives vehicles on a shipped network's bridge deck.
+
+    Parameters
+    ----------
+    network : str, optional
+        A shipped network with a ``bridge_deck`` exposure section (default the expressway).
+
+    Returns
+    -------
+    float
+        L [m] at the deck's highest road height plus ``wind.spectra.VEHICLE_REFERENCE_HEIGHT_M`` over the
+        site's terrain (EN 1991-1-4 Annex B; the expressway: 224 m at 52 m over z0 = 0.3 m).
+    """
+    exposure = load_network_site(network).exposure
+    deck = max(max(s.road_height_m, s.end_road_height_m or 0.0) for s in exposure.sections if s.kind == "bridge_deck")
+    z0 = exposure.roughness_length_m
+    return float(integral_length_scale_m(deck + VEHICLE_REFERENCE_HEIGHT_M, z0, minimum_height_m(z0)))
+
+
 def admittance_table(cases=((20.0, 0.15), (24.0, 0.12), (27.7, 0.12)), n_vehicles=48, seeds=(1, 2)) -> list[str]:
     """How much the body's averaging of the gusts moves lane keeping (:func:`anchors.turbulence_lane_keeping`
-    with each ``body_averaging``), per class at 80 km/h in the deck's Kaimal length scale.
+    with each ``body_averaging``), per class at 80 km/h in the expressway deck's Kaimal length scale
+    (:func:`deck_length_scale_m`).
 
     Parameters
     ----------
@@ -206,7 +224,7 @@ def admittance_table(cases=((20.0, 0.15), (24.0, 0.12), (27.7, 0.12)), n_vehicle
                   + tuple(f"{q}: {how}" for q in ("offset SD [m]", "protrusions / vkm", "wheel lifts / vkm",
                                                   "incidents / vkm") for how in A.BODY_AVERAGING)),
              _row(("---",) * (4 + 4 * len(A.BODY_AVERAGING)))]
-    ell = float(integral_length_scale_m(DECK_HEIGHT_M, DECK_ROUGHNESS_M, minimum_height_m(DECK_ROUGHNESS_M)))
+    ell = deck_length_scale_m()
     for c in CLASSES:
         for mean, iu in cases:
             sd, prot, lift, inc = {}, {}, {}, {}

@@ -7,6 +7,7 @@ import pytest
 
 from crosswind_traci.errors import ConfigError
 from crosswind_traci.validation import anchors as A
+from crosswind_traci.validation.anchor_tables import deck_length_scale_m
 from crosswind_traci.wind.spectra import VERTICAL_DECAY, height_admittance
 
 
@@ -35,7 +36,7 @@ def test_admittance_is_one_at_low_frequency_and_falls_as_two_over_eta():
 def test_height_admittance_moves_the_lane_keeping_of_a_tall_vehicle_little():
     # the measurement behind docs/validation.md: a 3.6 m box truck at 80 km/h in a 20 m/s mean (Iu 0.15) on
     # the deck's length scale; the admittance removes variance, so the offset spread falls, by a few %
-    kw = dict(n_vehicles=12, road_m=1500.0, seed=3, length_scale_m=223.0)
+    kw = dict(n_vehicles=12, road_m=1500.0, seed=3, length_scale_m=deck_length_scale_m())
     points = A.turbulence_lane_keeping("box_truck_empty", 80.0, 20.0, 0.15, **kw)
     height = A.turbulence_lane_keeping("box_truck_empty", 80.0, 20.0, 0.15, body_averaging="points+height", **kw)
     centre = A.turbulence_lane_keeping("box_truck_empty", 80.0, 20.0, 0.15, body_averaging="centre", **kw)
