@@ -267,8 +267,7 @@ def test_run_applies_the_keys_before_sumo(tmp_path, monkeypatch):
 
     from crosswind_traci.coupling.run import apply_perturbations
     from crosswind_traci.network.site import load_site
-    from crosswind_traci.physics import kernel as K
-    from crosswind_traci.physics.columns import AIR_DENSITY
+    from crosswind_traci.physics.columns import AIR_DENSITY, CP_RHO
 
     monkeypatch.setenv("CROSSWIND_CACHE_DIR", str(tmp_path / "cache"))
     raw, d = _track_raw()
@@ -286,7 +285,7 @@ def test_run_applies_the_keys_before_sumo(tmp_path, monkeypatch):
     assert apply_perturbations(sc, site, None)[0].route_files == sc2.route_files  # content-named: reused
     assert site2 is not site and len(site2.features) == len(site.features)
     fleet.add("compact_car", 25.0)
-    assert fleet._cp[fleet._class_index["compact_car"], K.CP_RHO] == pytest.approx(0.5 * AIR_DENSITY)
+    assert fleet._cp[fleet._class_index["compact_car"], CP_RHO] == pytest.approx(0.5 * AIR_DENSITY)
     with pytest.raises(ConfigError, match="physics.aero_coefficient_scale"):
         apply_perturbations(sc, site, object())  # a caller's own fleet cannot also take the scale
     with pytest.raises(ConfigError, match="site.shelter_factor_scale"):
